@@ -1,1 +1,45 @@
-"""metrics package."""
+"""Metrics (DESIGN §9): time association, |error| statistics, confusion matrices, scoring.
+
+Pure functions on arrays and DataFrames; no file access. Units follow DESIGN §2 (m, rad, s).
+"""
+
+from ccr_replay.metrics.association import (
+    associate_angle,
+    associate_labels,
+    associate_scalar,
+    associate_se2,
+    estimate_clock_offset,
+    wrap_angle,
+)
+from ccr_replay.metrics.confusion import (
+    CONTACT_GEOMETRIES,
+    CONTACT_MODES,
+    SLIDE_MODES,
+    Confusion,
+    confusion,
+)
+from ccr_replay.metrics.errors import MetricsError
+from ccr_replay.metrics.geometry import nearest_vertex_error
+from ccr_replay.metrics.scoring import CONTACTS, CONTINUOUS_QUANTITIES, score_source
+from ccr_replay.metrics.stats import ErrorStats, error_stats
+
+__all__ = [
+    "CONTACTS",
+    "CONTACT_GEOMETRIES",
+    "CONTACT_MODES",
+    "CONTINUOUS_QUANTITIES",
+    "SLIDE_MODES",
+    "Confusion",
+    "ErrorStats",
+    "MetricsError",
+    "associate_angle",
+    "associate_labels",
+    "associate_scalar",
+    "associate_se2",
+    "confusion",
+    "error_stats",
+    "estimate_clock_offset",
+    "nearest_vertex_error",
+    "score_source",
+    "wrap_angle",
+]
