@@ -110,6 +110,9 @@ class CameraParams:
     reflections: bool = False
     #: Shadow-map size [px] when shadows are on.
     shadow_size: int = 1024
+    #: Multisample anti-aliasing samples of the offscreen buffer (MuJoCo's default is 4; with
+    #: Mesa's software rasteriser 0 is ~4× faster, measured in benchmarks/bench_camera.py).
+    samples: int = 0
     #: Seed of the camera's own random stream; None = use the generator the simulator passes.
     seed: int | None = None
 
@@ -154,6 +157,8 @@ class CameraParams:
             raise CameraError("[camera].look_at must differ from [camera].position")
         if abs(axis[1]) > 0.999 * np.linalg.norm(axis):
             raise CameraError("[camera]: the optical axis must not be vertical (y_P)")
+        if not 0 <= self.samples <= 16:
+            raise CameraError(f"[camera].samples must be in [0, 16], got {self.samples}")
         if self.shadow_size < 16:
             raise CameraError(f"[camera].shadow_size must be >= 16, got {self.shadow_size}")
 
@@ -293,6 +298,7 @@ class CameraSensor:
         model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), params.width)
         model.vis.global_.offheight = max(int(model.vis.global_.offheight), params.height)
         model.vis.quality.shadowsize = int(params.shadow_size)
+        model.vis.quality.offsamples = int(params.samples)
         model.vis.headlight.ambient[:] = params.ambient
         model.vis.headlight.diffuse[:] = params.diffuse
         model.vis.headlight.specular[:] = 0.1
@@ -377,7 +383,7 @@ class CameraSensor:
         pts = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
         crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 40, 1e-6)
         D = self.params.distortion_coefficients()
-        und = cv2.undistortPointsIter(pts, self._K, D, None, self._K, crit)
+        und = cv2.undistortPoints(pts, self._K, D, None, None, self._K, crit)
         map_xy = und.reshape(H, W, 2).astype(np.float32)
         return cv2.convertMaps(map_xy, None, cv2.CV_16SC2)
 
@@ -414,7 +420,7 @@ class CameraSensor:
         light.ambient[:] = 0.0
         light.diffuse[:] = p.key_light_diffuse
         light.specular[:] = 0.15
-        light.attenuation[:] = (1.0, 0.0, 0.0)
+        light.attenuation[:] = (0.2, 1.5, 0.0)  # 1/(0.2 + 1.5 d): ~20% fall-off over 0.2 m
         light.cutoff = 180.0
         light.exponent = 0.0
         light.intensity = 0.0
@@ -481,10 +487,14 @@ class CameraSensor:
 
 
 def _make_renderer(model: Any, width: int, height: int) -> Any:
-    """Create `mujoco.Renderer`, turning a missing GL stack into a one-line `CameraError`."""
+    """Create `mujoco.Renderer`, turning a missing GL stack into a one-line `CameraError`.
+
+    MuJoCo chooses its GL backend when it is first imported. If that happened before this
+    module set `MUJOCO_GL=egl` and the user chose no backend, switch the renderer to EGL here.
+    """
     import mujoco
 
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    _prefer_egl()
     try:
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as exc:
@@ -494,3 +504,18 @@ def _make_renderer(model: Any, width: int, height: int) -> Any:
             f"cannot create the MuJoCo offscreen renderer (MUJOCO_GL={backend}): {first}; "
             f"install the Debian packages {_GL_PACKAGES} (make system-deps)"
         ) from None
+
+
+def _prefer_egl() -> None:
+    """Use EGL when MuJoCo was imported without any `MUJOCO_GL` choice (it would pick GLFW)."""
+    try:
+        from mujoco.rendering.classic import gl_context
+    except ImportError:  # pragma: no cover - other MuJoCo layouts keep their own choice
+        return
+    if getattr(gl_context, "_MUJOCO_GL", None) != "" or os.environ.get("MUJOCO_GL") != "egl":
+        return
+    try:
+        from mujoco.egl import GLContext
+    except Exception:  # the EGL error surfaces when the renderer is created
+        return
+    gl_context.GLContext = GLContext
