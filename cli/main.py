@@ -25,6 +25,10 @@ app = typer.Typer(
 _COMMAND_MODULES = (
     "info",
     "export",
+    "feasibility",
+    "shapes",
+    "run",
+    "report",
 )
 
 for _name in _COMMAND_MODULES:
