@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ccr_replay.errors import CcrReplayError
+from ccr_replay.model.errors import ModelError
 
 __all__ = [
     "BoundaryFilter",
@@ -41,6 +41,8 @@ __all__ = [
     "HullParams",
     "HullStages",
     "OnlineHullEstimator",
+    "ScalarBoundaryFilter",
+    "build_from_offsets",
     "clip_polygon",
     "exact_hull",
     "halfplane_intersection",
@@ -51,7 +53,7 @@ __all__ = [
 _TWO_PI = 2.0 * math.pi
 
 
-class HullError(CcrReplayError):
+class HullError(ModelError):
     """Invalid hull-estimator parameters or input points."""
 
 
@@ -117,21 +119,54 @@ class BoundaryFilter:
         np.maximum(self._max, q, out=self._max)
         np.minimum(self._min, q, out=self._min)
         # running mean, as mean_n = mean_{n-1}·(n−1)/n + q/n
-        self._mean = self._mean * ((n - 1) / n) + q * (1.0 / n)
+        self._mean *= (n - 1) / n
+        self._mean += q * (1.0 / n)
         b = self.values
         if n <= self.warmup_samples:
             np.minimum(self._mean, 0.0, out=b)
-        step_max = (self._max - self._min) / min(n, self.step_ratio)
-        up = q > b
-        if up.any():
-            step = np.minimum(self.alpha * (q - b), step_max)
-            b += np.where(up, step, 0.0)
+        # if q > b: b += min(α (q − b), Δ_max); else unchanged. Δ_max ≥ 0, so clamping the
+        # increment at 0 first gives exactly that without a branch.
+        step = q - b
+        np.maximum(step, 0.0, out=step)
+        step *= self.alpha
+        step_max = self._max - self._min
+        step_max *= 1.0 / min(n, self.step_ratio)
+        np.minimum(step, step_max, out=step)
+        b += step
         return b
 
     @property
     def running_max(self) -> NDArray[np.float64]:
         """Largest value seen per channel (−inf before any sample)."""
         return self._max.copy()
+
+
+class ScalarBoundaryFilter:
+    """`BoundaryFilter` for one channel, in plain floats (the hand cone's θ filter)."""
+
+    def __init__(self, alpha: float, step_ratio: int, warmup_samples: int):
+        self.alpha = float(alpha)
+        self.step_ratio = int(step_ratio)
+        self.warmup_samples = int(warmup_samples)
+        self.value = 0.0
+        self._max = -math.inf
+        self._min = math.inf
+        self._mean = 0.0
+        self.n_samples = 0
+
+    def update(self, q: float) -> float:
+        """Feed one value; returns the updated boundary."""
+        n = self.n_samples + 1
+        self.n_samples = n
+        self._max = max(self._max, q)
+        self._min = min(self._min, q)
+        self._mean = self._mean * ((n - 1) / n) + q * (1.0 / n)
+        if n <= self.warmup_samples:
+            self.value = min(self._mean, 0.0)
+        if q > self.value:
+            step_max = (self._max - self._min) * (1.0 / min(n, self.step_ratio))
+            self.value += min(self.alpha * (q - self.value), step_max)
+        return self.value
 
 
 @dataclass(frozen=True)
@@ -181,14 +216,6 @@ def _wrap_2pi(a: NDArray[np.float64] | float) -> NDArray[np.float64]:
     return np.mod(a, _TWO_PI)
 
 
-def _meet(n1: NDArray[np.float64], b1: float, n2: NDArray[np.float64], b2: float):
-    """Intersection of the lines n1·p = b1 and n2·p = b2 (None when parallel)."""
-    det = n1[0] * n2[1] - n1[1] * n2[0]
-    if abs(det) < 1e-14:
-        return None
-    return np.array([(b1 * n2[1] - b2 * n1[1]) / det, (n1[0] * b2 - n2[0] * b1) / det])
-
-
 def halfplane_intersection(
     angles: ArrayLike, offsets: ArrayLike, rel_tol: float = 1e-9
 ) -> HullEstimate | None:
@@ -218,14 +245,26 @@ def halfplane_intersection(
     normals = np.column_stack([np.cos(th), np.sin(th)])
     scale = max(1.0, float(np.max(np.abs(b))))
     tol = rel_tol * scale
+    # the walk runs on plain floats: for the 16–64 lines of App. A this is several times
+    # faster than per-line numpy calls
+    nx = normals[:, 0].tolist()
+    ny = normals[:, 1].tolist()
+    bl = b.tolist()
+    tl = th.tolist()
+
+    def meet(i: int, j: int):
+        det = nx[i] * ny[j] - ny[i] * nx[j]
+        if abs(det) < 1e-14:
+            return None
+        return ((bl[i] * ny[j] - bl[j] * ny[i]) / det, (nx[i] * bl[j] - nx[j] * bl[i]) / det)
 
     def outside(i: int, p) -> bool:
         # p violates (or lies on) line i: line i makes the previous boundary redundant
-        return p is None or float(normals[i] @ p) >= b[i] - tol
+        return nx[i] * p[0] + ny[i] * p[1] >= bl[i] - tol
 
     dq: list[int] = []
-    pts: list = []  # pts[k] = meet(dq[k], dq[k+1])
-    for i in range(len(th)):
+    pts: list[tuple[float, float]] = []  # pts[k] = meet(dq[k], dq[k+1])
+    for i in range(len(tl)):
         while len(dq) >= 2 and outside(i, pts[-1]):
             dq.pop()
             pts.pop()
@@ -233,10 +272,9 @@ def halfplane_intersection(
             dq.pop(0)
             pts.pop(0)
         if dq:
-            gap = th[i] - th[dq[-1]]
-            if gap >= math.pi - 1e-12:
+            if tl[i] - tl[dq[-1]] >= math.pi - 1e-12:
                 return None  # unbounded between these two normals
-            p = _meet(normals[dq[-1]], b[dq[-1]], normals[i], b[i])
+            p = meet(dq[-1], i)
             if p is None:
                 return None
             pts.append(p)
@@ -249,22 +287,19 @@ def halfplane_intersection(
         pts.pop(0)
     if len(dq) < 3:
         return None
-    closing_gap = th[dq[0]] + _TWO_PI - th[dq[-1]]
-    if closing_gap >= math.pi - 1e-12:
+    if tl[dq[0]] + _TWO_PI - tl[dq[-1]] >= math.pi - 1e-12:
         return None
-    last = _meet(normals[dq[-1]], b[dq[-1]], normals[dq[0]], b[dq[0]])
+    last = meet(dq[-1], dq[0])
     if last is None:
         return None
     # vertex k is where row k−1 meets row k
-    verts = np.vstack([last, *pts])
+    verts = np.array([last, *pts], dtype=float)
     if not np.all(normals @ verts.T <= b[:, None] + 1e3 * tol):
         return None  # the walk closed on an empty intersection
     if polygon_area(verts) <= tol * tol:
         return None
     idx = np.asarray(dq)
-    return HullEstimate(
-        normals=normals[idx], offsets=b[idx], angles=th[idx], vertices=verts.astype(float)
-    )
+    return HullEstimate(normals=normals[idx], offsets=b[idx], angles=th[idx], vertices=verts)
 
 
 def polygon_halfplanes(vertices: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -1,0 +1,189 @@
+"""The friction stage: `FrictionEstimator(params).update(sample) -> FrictionEstimate` (DESIGN §6).
+
+Fed in log-time order with every sample of the planar stream; it uses
+
+- wrench samples: any object with attributes t [s], f_x, f_y [N, P frame], f_normal, f_tangent
+  [N, hand components] (e.g. `WrenchSample`, a row of `PlanarLog.wrench()`), the wrench
+  exerted by the hand on the object (DESIGN §2);
+- command samples: any object with `primitive` and `event` ("start"/"stop") attributes
+  (ccr_msgs/PrimitiveCommand), which switch walls on/off when `walls = "commands"`;
+
+and ignores everything else (poses, camera frames), returning the current estimate. The stage
+never reads files and never sees the oracle. Every sample is processed (the reference replay
+kept only the newest message per topic).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ccr_replay.friction.errors import FrictionError
+from ccr_replay.friction.ground_cone import GroundCone, GroundConeEstimator
+from ccr_replay.friction.hand_cone import HandConeEstimator
+from ccr_replay.friction.modes import SlipLatch, detect_walls
+from ccr_replay.friction.params import FrictionParams
+
+__all__ = ["FrictionEstimate", "FrictionEstimator", "WrenchSample"]
+
+
+@dataclass(frozen=True)
+class WrenchSample:
+    """One wrench sample by the hand on the object: t [s]; f_x, f_y [N] and tau [N·m] in P
+    (torque about the TCP); f_normal, f_tangent [N] hand components (F·n̂_h, F·t̂_h)."""
+
+    t: float
+    f_x: float
+    f_y: float
+    tau: float
+    f_normal: float
+    f_tangent: float
+
+
+@dataclass(frozen=True)
+class FrictionEstimate:
+    """The friction stage's output after one sample.
+
+    t: log time of the last wrench sample [s] (NaN before any).
+    mu_hand: μ_h in use (the prior until trusted) [-]; theta_hand: filtered cone half-angle
+        [rad]; hand_trusted: θ > atan(trust_mu).
+    hand_rows, hand_offsets: (2, 3) rows over (F_n, F_t, τ), order [slide_positive,
+        slide_negative], A @ w ≤ b.
+    ground: the ground cone (polygon, split rows over (F_x, F_y, τ) in P).
+    hand_mode: "none" (F_n ≤ contact_force), "stick", "slide_positive", "slide_negative"
+        (sign of d s_h/dt). ground_mode: "stick", "slide_positive", "slide_negative" (sign of
+        the object's x velocity; "stick" while the hand is not in contact).
+    walls_allowed: whether ground constraints are frozen; wall_left, wall_right: wall contact.
+    hand_slack, ground_slack: (positive, negative) max(A·w − b) [N] of the last sample.
+    """
+
+    t: float
+    mu_hand: float
+    theta_hand: float
+    hand_trusted: bool
+    hand_rows: NDArray[np.float64]
+    hand_offsets: NDArray[np.float64]
+    ground: GroundCone
+    hand_mode: str
+    ground_mode: str
+    walls_allowed: bool
+    wall_left: bool
+    wall_right: bool
+    hand_slack: tuple[float, float]
+    ground_slack: tuple[float, float]
+
+    @property
+    def wall_contact(self) -> bool:
+        """Any wall contact detected."""
+        return self.wall_left or self.wall_right
+
+
+class FrictionEstimator:
+    """Streaming friction estimator (hand cone, ground cone, stick/slip, walls)."""
+
+    def __init__(self, params: FrictionParams | None = None):
+        self.params = params or FrictionParams()
+        p = self.params
+        if p.walls not in ("never", "always", "commands"):
+            raise FrictionError(
+                f"friction parameter 'walls' must be never|always|commands, got {p.walls!r}"
+            )
+        if p.ground.rebuild_every < 1:
+            raise FrictionError("friction parameter 'ground.rebuild_every' must be >= 1")
+        if p.mode.margin < 0 or p.mode.latch < 0:
+            raise FrictionError("friction parameters 'mode.margin' and 'mode.latch' must be >= 0")
+        self.hand = HandConeEstimator(p.hand)
+        self.ground = GroundConeEstimator(p.ground)
+        self._hand_latch = SlipLatch(p.mode.margin, p.mode.latch)
+        self._ground_latch = SlipLatch(p.mode.margin, p.mode.latch)
+        self._wall_primitive = False
+        self._estimate = self._make(math.nan, "none", "stick", False, False, (-math.inf,) * 2,
+                                    (-math.inf,) * 2)
+
+    @property
+    def walls_allowed(self) -> bool:
+        """Whether walls are allowed now (ground constraints frozen)."""
+        mode = self.params.walls
+        return mode == "always" or (mode == "commands" and self._wall_primitive)
+
+    @property
+    def estimate(self) -> FrictionEstimate:
+        """The latest estimate."""
+        return self._estimate
+
+    def _make(self, t, hand_mode, ground_mode, left, right, hs, gs) -> FrictionEstimate:
+        a, b = self.hand.rows()
+        return FrictionEstimate(
+            t=t,
+            mu_hand=self.hand.mu,
+            theta_hand=self.hand.theta,
+            hand_trusted=self.hand.trusted,
+            hand_rows=a,
+            hand_offsets=b,
+            ground=self.ground.cone,
+            hand_mode=hand_mode,
+            ground_mode=ground_mode,
+            walls_allowed=self.walls_allowed,
+            wall_left=left,
+            wall_right=right,
+            hand_slack=hs,
+            ground_slack=gs,
+        )
+
+    def update(self, sample: object) -> FrictionEstimate:
+        """Process one stream sample (see the module docstring) and return the estimate."""
+        if hasattr(sample, "f_normal"):
+            return self._update_wrench(sample)
+        if hasattr(sample, "primitive") and hasattr(sample, "event"):
+            name = str(sample.primitive)
+            event = str(sample.event)
+            if event == "start":
+                self._wall_primitive = name in self.params.wall_primitives
+            elif event == "stop":
+                self._wall_primitive = False
+        return self._estimate
+
+    def _update_wrench(self, s: object) -> FrictionEstimate:
+        try:
+            t = float(s.t)
+            f_x, f_y = float(s.f_x), float(s.f_y)
+            f_n, f_t = float(s.f_normal), float(s.f_tangent)
+        except (AttributeError, TypeError, ValueError) as exc:
+            raise FrictionError(f"friction: bad wrench sample ({exc})") from None
+        if not all(math.isfinite(v) for v in (t, f_x, f_y, f_n, f_t)):
+            # a NaN/inf sample carries no information; the io layer reports such samples
+            return self._estimate
+        p = self.params
+        in_contact = f_n > p.contact_force
+        walls_allowed = self.walls_allowed
+        if in_contact:
+            self.hand.add(f_n, f_t)
+            if not walls_allowed:
+                self.ground.add(f_x, f_y)
+        # classification against the constraints as they are after this sample
+        if in_contact:
+            # rows (−sin θ, ±cos θ, 0)·w ≤ 0 of the μ_h in use
+            th = math.atan(self.hand.mu)
+            s_, c_ = math.sin(th), math.cos(th)
+            hand_slack = (-s_ * f_n + c_ * f_t, -s_ * f_n - c_ * f_t)
+            hand_mode = self._hand_latch.update(t, *hand_slack)
+        else:
+            self._hand_latch.reset()
+            hand_slack = (-math.inf, -math.inf)
+            hand_mode = "none"
+        sp, sn, _ = self.ground.cone.slack(f_x, f_y)
+        ground_slack = (sp, sn)
+        if in_contact:
+            ground_mode = self._ground_latch.update(t, sp, sn)
+        else:
+            self._ground_latch.reset()
+            ground_mode = "stick"
+        left = right = False
+        if walls_allowed and in_contact:
+            left, right = detect_walls(sp, sn, p.wall.violation)
+        self._estimate = self._make(t, hand_mode, ground_mode, left, right, hand_slack,
+                                    ground_slack)
+        return self._estimate
