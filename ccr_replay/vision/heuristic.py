@@ -1,0 +1,374 @@
+"""The App. B vision heuristic on one image: seed → sparse flood fill → boundary → random tests →
+App. A hull → polygon in pixels (thesis App. B; DESIGN §7).
+
+The algorithm, exactly (the reference implementation in `tests/unit/vision/reference.py` follows
+the same steps with plain Python loops; both must agree point for point):
+
+1. Lattice: the pixels (x, y) = (jδ, iδ), i, j ≥ 0, inside the image (δ = scaled stride).
+2. Seeds: the lattice points within `seed_radius` of the seed pixel (raster order); if there are
+   none, the lattice point nearest to it (with several candidate seed pixels, steps 2–3 run per
+   candidate and the largest blob wins, see `run_heuristic`). Their per-channel median colour
+   m₀; the seeds within the colour distance of m₀ start the blob (robust to a seed disk
+   straddling a tag or an edge).
+3. Flood fill, breadth first, one level (wave) at a time: the 4-neighbours at ±δ of the last
+   wave that were never tested are tested against the blob's running mean colour (sum / count
+   of all accepted lattice colours so far); accepted ones form the next wave; every point is
+   tested once. The running mean is updated after each wave, so that the result does not depend
+   on the order of points within a wave.
+4. Boundary: accepted points with at least one in-image 4-neighbour that is not accepted
+   (raster order).
+5. Random tests on the full-resolution image: boundary indices = 100 uniform picks, then each
+   boundary index 6 times; per test, r ~ U[0, δ) outward (unit vector from the blob centroid —
+   the mean of the accepted lattice positions — to the boundary point) and s ~ U[−δ/2, δ/2)
+   sideways (that vector turned +90°); the pixel floor(b + r·û + s·v̂ + ½). A test is accepted
+   when the pixel is in the image and its colour is within the colour distance of the final
+   blob mean. One fresh `numpy.random.default_rng(rng_seed)` per image draws, in this order,
+   the picks (`integers(0, B, size=picks)`), r (`random(N)`·δ), s (`(random(N) − ½)`·δ).
+6. Hull: the boundary points and then the accepted tests, relative to the blob centroid, are
+   fed in this order to the App. A hull estimator (`ccr_replay.model.hull`) with the vision
+   settings; its polygon plus the centroid is the object outline in pixels.
+
+Colour distances are compared squared, d² = Σ_c (colour_c − mean_c)² ≤ distance², in float64.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from ccr_replay.vision.errors import VisionError
+from ccr_replay.vision.hull_adapter import fit_hull_px
+from ccr_replay.vision.params import VisionParams
+
+__all__ = [
+    "FAILURE_KINDS",
+    "HeuristicResult",
+    "boundary_lattice_points",
+    "flood_fill",
+    "random_tests",
+    "run_heuristic",
+    "seed_lattice_points",
+]
+
+#: Per-frame failure kinds ("no estimate" for that frame), counted by the estimator:
+#: no_seed — no palm contact and no previous estimate to seed from;
+#: seed_off_image — the seed pixel is outside the image (or behind the camera);
+#: occluded — the seed does not sit on a visible object face (blob smaller than
+#:   `min_blob_points`), or the blob reaches the image border (object clipped or fill leaked);
+#: no_boundary — the blob has no boundary lattice point;
+#: degenerate_hull — the hull has fewer than 3 vertices or a tiny area, or does not back-project.
+FAILURE_KINDS = ("no_seed", "seed_off_image", "occluded", "no_boundary", "degenerate_hull")
+
+
+@dataclass(frozen=True)
+class HeuristicResult:
+    """Everything the heuristic computed on one image (pixels: u right, v down, centres at ints).
+
+    Attributes:
+        stride: lattice stride δ [px].
+        seed_px: seed pixel (u, v).
+        seed_points: (S, 2) int seed lattice points; `seed_accepted` (S,) which started the blob.
+        lattice_points: (M, 2) int accepted lattice points (the flood-filled blob), raster order.
+        blob_mean_bgr: (3,) final running mean colour of the blob.
+        centroid_px: (2,) mean of the accepted lattice positions.
+        boundary_points: (B, 2) int boundary lattice points, raster order.
+        test_points: (N, 2) int random test pixels (may lie outside the image).
+        test_accepted: (N,) bool.
+        hull_points: (K, 2) float points fed to the hull estimator (absolute pixels).
+        polygon_px: (V, 2) hull polygon [px] (empty on failure before the hull).
+        failure: None, or one of `FAILURE_KINDS`.
+    """
+
+    stride: int
+    seed_px: np.ndarray
+    seed_points: np.ndarray
+    seed_accepted: np.ndarray
+    lattice_points: np.ndarray
+    blob_mean_bgr: np.ndarray
+    centroid_px: np.ndarray
+    boundary_points: np.ndarray
+    test_points: np.ndarray
+    test_accepted: np.ndarray
+    hull_points: np.ndarray
+    polygon_px: np.ndarray
+    failure: str | None
+
+    @property
+    def ok(self) -> bool:
+        """True when a polygon was found."""
+        return self.failure is None
+
+
+_EMPTY_I = np.zeros((0, 2), dtype=np.int64)
+_EMPTY_F = np.zeros((0, 2), dtype=float)
+
+
+def _check_image(image: np.ndarray) -> None:
+    if not isinstance(image, np.ndarray) or image.dtype != np.uint8:
+        raise VisionError("vision: image must be a uint8 numpy array (BGR)")
+    if image.ndim != 3 or image.shape[2] != 3 or image.shape[0] < 2 or image.shape[1] < 2:
+        raise VisionError(f"vision: image must be H×W×3 BGR, got shape {image.shape}")
+
+
+def seed_lattice_points(
+    seed_px: tuple[float, float], shape: tuple[int, int], stride: int, radius: float
+) -> np.ndarray:
+    """(S, 2) int lattice points within `radius` of `seed_px`, raster order (step 2)."""
+    h, w = shape
+    nh = (h - 1) // stride + 1
+    nw = (w - 1) // stride + 1
+    su, sv = float(seed_px[0]), float(seed_px[1])
+    i0 = max(0, int(np.ceil((sv - radius) / stride)))
+    i1 = min(nh - 1, int(np.floor((sv + radius) / stride)))
+    j0 = max(0, int(np.ceil((su - radius) / stride)))
+    j1 = min(nw - 1, int(np.floor((su + radius) / stride)))
+    pts = []
+    r2 = radius * radius
+    if i0 <= i1 and j0 <= j1:
+        ii, jj = np.mgrid[i0 : i1 + 1, j0 : j1 + 1]
+        x = jj.ravel() * stride
+        y = ii.ravel() * stride
+        du = x - su
+        dv = y - sv
+        keep = du * du + dv * dv <= r2
+        pts = np.column_stack([x[keep], y[keep]]).astype(np.int64)
+        if len(pts):
+            return pts
+    j = min(max(int(np.floor(su / stride + 0.5)), 0), nw - 1)
+    i = min(max(int(np.floor(sv / stride + 0.5)), 0), nh - 1)
+    return np.array([[j * stride, i * stride]], dtype=np.int64)
+
+
+@functools.lru_cache(maxsize=8)
+def _neighbour_table(nh: int, nw: int) -> np.ndarray:
+    """(nh·nw, 4) flat indices of the 4-neighbours (up, down, left, right) of each lattice
+    point; a missing neighbour (off the lattice) points to the sentinel index nh·nw."""
+    n = nh * nw
+    idx = np.arange(n).reshape(nh, nw)
+    table = np.full((nh, nw, 4), n, dtype=np.int64)
+    table[1:, :, 0] = idx[:-1, :]
+    table[:-1, :, 1] = idx[1:, :]
+    table[:, 1:, 2] = idx[:, :-1]
+    table[:, :-1, 3] = idx[:, 1:]
+    table = table.reshape(n, 4)
+    table.flags.writeable = False
+    return table
+
+
+def flood_fill(
+    image: np.ndarray, seeds: np.ndarray, stride: int, distance: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 2–3: the wave-by-wave sparse flood fill.
+
+    Returns (accepted mask over the lattice (nh, nw) bool, seed_accepted (S,) bool,
+    final blob mean colour (3,) float64 — NaN when no seed was accepted).
+    """
+    lat = image[::stride, ::stride]
+    nh, nw = lat.shape[:2]
+    n = nh * nw
+    flat = lat.reshape(-1, 3).astype(np.int64)
+    thr2 = float(distance) * float(distance)
+    table = _neighbour_table(nh, nw)
+    state = np.zeros(n + 1, dtype=np.int8)  # 0 untested, 1 accepted, 2 tested and rejected
+    state[n] = 2  # the sentinel: off the lattice
+    claim = np.empty(n + 1, dtype=np.int64)
+    seed_idx = (seeds[:, 1] // stride) * nw + seeds[:, 0] // stride
+    seed_col = flat[seed_idx]
+    med = np.median(seed_col.astype(float), axis=0)
+    seed_ok = np.square(seed_col - med).sum(axis=1) <= thr2
+    state[seed_idx] = 2
+    frontier = seed_idx[seed_ok]
+    state[frontier] = 1
+    total = flat[frontier].sum(axis=0)
+    count = int(frontier.size)
+    if count == 0:
+        return np.zeros((nh, nw), dtype=bool), seed_ok, np.full(3, np.nan)
+    mean = total / count
+    while True:
+        cand = table[frontier].ravel()
+        cand = cand[state[cand] == 0]
+        if cand.size == 0:
+            break
+        # de-duplicate without sorting: the last writer of each index claims it
+        order = np.arange(cand.size)
+        claim[cand] = order
+        cand = cand[claim[cand] == order]
+        c = flat[cand]
+        ok = np.square(c - mean).sum(axis=1) <= thr2
+        frontier = cand[ok]
+        state[cand] = 2
+        if frontier.size == 0:
+            break
+        state[frontier] = 1
+        total = total + c[ok].sum(axis=0)
+        count += int(frontier.size)
+        mean = total / count
+    return state[:n].reshape(nh, nw) == 1, seed_ok, mean
+
+
+def boundary_lattice_points(mask: np.ndarray, stride: int) -> np.ndarray:
+    """Step 4: (B, 2) int accepted lattice points with an unaccepted in-image 4-neighbour."""
+    out = np.zeros_like(mask)
+    out[1:, :] |= ~mask[:-1, :]
+    out[:-1, :] |= ~mask[1:, :]
+    out[:, 1:] |= ~mask[:, :-1]
+    out[:, :-1] |= ~mask[:, 1:]
+    out &= mask
+    i, j = np.nonzero(out)
+    return np.column_stack([j * stride, i * stride]).astype(np.int64)
+
+
+def random_tests(
+    image: np.ndarray,
+    boundary: np.ndarray,
+    centroid: np.ndarray,
+    mean: np.ndarray,
+    stride: int,
+    distance: float,
+    picks: int,
+    per_point: int,
+    rng_seed: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Step 5: (N, 2) int test pixels and (N,) bool acceptance."""
+    nb = len(boundary)
+    rng = np.random.default_rng(rng_seed)
+    pick = rng.integers(0, nb, size=picks) if picks > 0 else np.zeros(0, dtype=np.int64)
+    idx = np.concatenate([pick, np.repeat(np.arange(nb), per_point)])
+    n = idx.size
+    r = rng.random(n) * stride
+    s = (rng.random(n) - 0.5) * stride
+    b = boundary[idx].astype(float)
+    du = b[:, 0] - centroid[0]
+    dv = b[:, 1] - centroid[1]
+    norm = np.sqrt(du * du + dv * dv)
+    zero = norm == 0.0
+    safe = np.where(zero, 1.0, norm)
+    ux = np.where(zero, 1.0, du / safe)
+    uy = np.where(zero, 0.0, dv / safe)
+    px = np.floor(b[:, 0] + r * ux + s * -uy + 0.5).astype(np.int64)
+    py = np.floor(b[:, 1] + r * uy + s * ux + 0.5).astype(np.int64)
+    h, w = image.shape[:2]
+    inside = (px >= 0) & (px < w) & (py >= 0) & (py < h)
+    acc = np.zeros(n, dtype=bool)
+    if np.any(inside):
+        c = image[py[inside], px[inside]].astype(np.int64)
+        acc[inside] = np.square(c - mean).sum(axis=1) <= float(distance) * float(distance)
+    return np.column_stack([px, py]), acc
+
+
+def _in_image(seed: np.ndarray, h: int, w: int) -> bool:
+    return bool(
+        np.all(np.isfinite(seed)) and -0.5 <= seed[0] < w - 0.5 and -0.5 <= seed[1] < h - 0.5
+    )
+
+
+def run_heuristic(
+    image: np.ndarray,
+    seed_px: tuple[float, float] | np.ndarray,
+    params: VisionParams | None = None,
+) -> HeuristicResult:
+    """Run the App. B heuristic on one BGR uint8 image.
+
+    seed_px: the seed pixel (u, v), or (C, 2) candidate seed pixels in order of preference —
+    the App. B seed first, then fall-backs (see `VisionEstimator`). Each candidate in the image
+    whose nearest lattice point is not already in an earlier candidate's blob is flood-filled;
+    the blob with the most lattice points wins (ties: the earlier). With one candidate this is
+    exactly App. B. A seed disk on the object's tag fills only a tag cell or ring, so a
+    fall-back seed on the face beats it.
+
+    Never raises for a frame on which nothing is found: the result's `failure` says why.
+    Raises `VisionError` only for an unusable image array or parameters.
+    """
+    params = params or VisionParams()
+    _check_image(image)
+    h, w = image.shape[:2]
+    sp = params.scaled(w)
+    stride = sp.stride
+    cands = np.atleast_2d(np.asarray(seed_px, dtype=float)).reshape(-1, 2)
+    seed = cands[0]
+
+    def fail(kind: str, **kw: object) -> HeuristicResult:
+        base: dict[str, object] = dict(
+            stride=stride,
+            seed_px=seed,
+            seed_points=_EMPTY_I,
+            seed_accepted=np.zeros(0, dtype=bool),
+            lattice_points=_EMPTY_I,
+            blob_mean_bgr=np.full(3, np.nan),
+            centroid_px=np.full(2, np.nan),
+            boundary_points=_EMPTY_I,
+            test_points=_EMPTY_I,
+            test_accepted=np.zeros(0, dtype=bool),
+            hull_points=_EMPTY_F,
+            polygon_px=_EMPTY_F,
+            failure=kind,
+        )
+        base.update(kw)
+        return HeuristicResult(**base)  # type: ignore[arg-type]
+
+    best = None
+    covered: np.ndarray | None = None
+    for cand in cands:
+        if not _in_image(cand, h, w):
+            continue
+        if covered is not None:
+            j = min(int(np.floor(cand[0] / stride + 0.5)), covered.shape[1] - 1)
+            i = min(int(np.floor(cand[1] / stride + 0.5)), covered.shape[0] - 1)
+            if covered[max(i, 0), max(j, 0)]:
+                continue
+        seeds = seed_lattice_points((cand[0], cand[1]), (h, w), stride, sp.seed_radius)
+        mask, seed_ok, mean = flood_fill(image, seeds, stride, params.color_distance)
+        size = int(mask.sum())
+        covered = mask if covered is None else covered | mask
+        if best is None or size > best[0]:
+            best = (size, cand, seeds, seed_ok, mask, mean)
+    if best is None:
+        return fail("seed_off_image")
+    _, seed, seeds, seed_ok, mask, mean = best
+    i, j = np.nonzero(mask)
+    lattice = np.column_stack([j * stride, i * stride]).astype(np.int64)
+    common: dict[str, object] = dict(
+        seed_points=seeds, seed_accepted=seed_ok, lattice_points=lattice, blob_mean_bgr=mean
+    )
+    if len(lattice) < max(1, params.min_blob_points):
+        return fail("occluded", **common)
+    centroid = lattice.mean(axis=0)
+    common["centroid_px"] = centroid
+    if params.reject_border_blobs and (
+        mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any()
+    ):
+        return fail("occluded", **common)
+    boundary = boundary_lattice_points(mask, stride)
+    common["boundary_points"] = boundary
+    if len(boundary) == 0:
+        return fail("no_boundary", **common)
+    tests, acc = random_tests(
+        image,
+        boundary,
+        centroid,
+        mean,
+        stride,
+        params.color_distance,
+        params.random_picks,
+        params.tests_per_boundary_point,
+        params.rng_seed,
+    )
+    hull_pts = np.concatenate([boundary.astype(float), tests[acc].astype(float)])
+    common.update(test_points=tests, test_accepted=acc, hull_points=hull_pts)
+    polygon = fit_hull_px(hull_pts - centroid, params)
+    if polygon is None or len(polygon) < 3:
+        return fail("degenerate_hull", **common)
+    polygon = polygon + centroid
+    x, y = polygon[:, 0], polygon[:, 1]
+    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    if not np.all(np.isfinite(polygon)) or area < sp.min_hull_area:
+        return fail("degenerate_hull", polygon_px=polygon, **common)
+    return HeuristicResult(
+        stride=stride,
+        seed_px=seed,
+        polygon_px=polygon,
+        failure=None,
+        **common,  # type: ignore[arg-type]
+    )
