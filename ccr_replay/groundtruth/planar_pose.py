@@ -71,7 +71,7 @@ def intersect_plane(
     d = d_cam @ R.T
     with np.errstate(divide="ignore", invalid="ignore"):
         lam = (z - o[2]) / d[:, 2]
-    pts = o[None, :2] + lam[:, None] * d[:, :2]
+        pts = o[None, :2] + lam[:, None] * d[:, :2]
     bad = ~np.isfinite(lam) | (lam <= 0)
     pts[bad] = np.nan
     return pts
