@@ -1,11 +1,73 @@
-"""`ccr-replay info` (placeholder until the io package lands; replaced by the io work)."""
+"""`ccr-replay info LOG [--json]`: describe a log (format, duration, topics, profile match)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from ccr_replay.io import open_log
+
+_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
+
+
+def _fmt(v: float | None, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
 
 
 def register(app: typer.Typer) -> None:
-    """Register the command."""
+    """Register the `info` command."""
 
     @app.command()
-    def info(log: str) -> None:
-        """Describe a log."""
-        raise typer.Exit(1)
+    def info(
+        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+        profile: Annotated[
+            str | None,
+            typer.Option("--profile", help="Also check this profile (bundled name or TOML)."),
+        ] = None,
+    ) -> None:
+        """Format, duration, per-topic type/count/rate/gaps, and which profile matches."""
+        with open_log(log, profile=profile, strict=False) as planar:
+            summary = planar.info()
+        for w in summary.warnings:
+            print(f"ccr-replay: warning: {w}", file=sys.stderr)
+        if as_json:
+            data = summary.to_dict()
+            if profile is not None:
+                data["profile_checked"] = planar.profile.name
+            print(json.dumps(data, indent=2))
+            return
+        print(f"log:      {summary.path}")
+        print(f"format:   {summary.format} ({len(summary.storage_files)} storage file(s))")
+        print(
+            f"duration: {summary.duration_s:.3f} s  (start {_fmt(summary.start_s, '.3f')}, "
+            f"end {_fmt(summary.end_s, '.3f')}; {summary.message_count} messages)"
+        )
+        print("topics:")
+        width = max(len(t.name) for t in summary.topics)
+        for t in summary.topics:
+            extra = ""
+            if t.backwards:
+                extra += f"  stamps backwards {t.backwards}x (worst {t.worst_backwards_s:.4f} s)"
+            if t.index_count is not None and t.index_count != t.count:
+                extra += f"  index says {t.index_count}"
+            print(
+                f"  {t.name:<{width}}  {t.type:<36} {t.count:>8}  {_fmt(t.rate_hz, '8.2f')} Hz"
+                f"  gaps {t.gaps} (max {_fmt(t.max_gap_s, '.3f')} s){extra}"
+            )
+        print(f"profile:  {summary.profile or 'none of the bundled profiles matches'}")
+        for m in summary.profiles:
+            if m.matches:
+                opt = (
+                    f" (absent optional: {', '.join(m.missing_optional)})"
+                    if m.missing_optional
+                    else ""
+                )
+                print(f"  {m.name}: matches{opt}")
+            else:
+                why = "; ".join([*(f"missing {x}" for x in m.missing), *m.wrong_type])
+                print(f"  {m.name}: does not match: {why}")

@@ -168,3 +168,58 @@ def sim_state_msg(t_ns: int, k: int = 0):
         ),
     )
 
+
+
+S45 = 0.7071067811865476
+RX90 = (S45, 0.0, 0.0, S45)  # +90 deg about x: base -> plane (DESIGN §3.3)
+
+
+def write_sim_log(path, fmt="mcap", *, n=40, dt_ns=5_000_000, t0=1_000_000_000, images=True,
+                  compression=None, extra=None):
+    """A small log with the `sim` profile's topics.
+
+    The hand sits at base (0.3, -0.01, 0.2) with the ee axes x_ee = n_h pointing down in P
+    (theta_h = 0) and presses with 5 N: the sensor (environment on hand, frame ee) reads
+    force.x = -5 N. `extra(writer, k, t)` may add messages per step.
+    """
+    from ccr_replay.io import LogWriter
+
+    # R_base<-ee for theta_h = 0: x_ee = n_h = -y_P = -z_base, y_ee = t_h = x_P = x_base,
+    # z_ee = z_P = -y_base.  Columns (x_ee, y_ee, z_ee) in base:
+    # x_ee=(0,0,-1), y_ee=(1,0,0), z_ee=(0,-1,0)  -> quaternion below.
+    q_ee = _quat_from_columns((0, 0, -1), (1, 0, 0), (0, -1, 0))
+    img = make_image(64, 48)
+    with LogWriter(path, fmt, compression=compression) as w:
+        w.write("/tf_static", "tf2_msgs/msg/TFMessage", t0, tf_message([
+            transform_stamped(t0, "base", "plane", q=RX90),
+            transform_stamped(t0, "base", "camera_optical", tr=(0.3, -1.0, 0.1),
+                              q=(-S45, 0.0, 0.0, S45)),
+            transform_stamped(t0, "ee", "ft_sensor", tr=(0.0, 0.0, 0.0)),
+        ]))
+        w.write("/ccr/command", "ccr_msgs/msg/PrimitiveCommand", t0,
+                command_msg(t0, 0, "pivot", "start", 0.0628))
+        for k in range(n):
+            t = t0 + k * dt_ns
+            w.write("/ccr/ee_pose", "geometry_msgs/msg/PoseStamped", t,
+                    pose_stamped(t, 0.3, -0.01, 0.2 + 0.001 * k, q_ee))
+            w.write("/ccr/ft_wrench", "geometry_msgs/msg/WrenchStamped", t,
+                    wrench_stamped(t, (-5.0, 0.5, 0.0), (0.0, 0.0, 0.02)))
+            w.write("/ccr/sim/state", "ccr_msgs/msg/SimState", t, sim_state_msg(t, k))
+            if images and k % 6 == 0:
+                w.write("/ccr/camera/image/compressed", "sensor_msgs/msg/CompressedImage", t,
+                        compressed_msg(t, img, "png"))
+                w.write("/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", t,
+                        camera_info_msg(t))
+            if extra is not None:
+                extra(w, k, t)
+        t_end = t0 + n * dt_ns
+        w.write("/ccr/command", "ccr_msgs/msg/PrimitiveCommand", t_end,
+                command_msg(t_end, 0, "pivot", "stop", 0.0628))
+    return path
+
+
+def _quat_from_columns(cx, cy, cz):
+    from scipy.spatial.transform import Rotation
+
+    R = np.column_stack([cx, cy, cz]).astype(float)
+    return tuple(Rotation.from_matrix(R).as_quat())
