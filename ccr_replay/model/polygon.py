@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ccr_replay.model.errors import ModelError
-from ccr_replay.model.se2 import transform_points
+from ccr_replay.model.se2 import transform_points, wrap_angle
 
 __all__ = ["ConvexPolygon", "polygon_area_centroid", "regular_polygon"]
 
@@ -146,7 +146,7 @@ class ConvexPolygon:
     def phi(self) -> NDArray[np.float64]:
         """Face normal angles φ_i (N,) [rad] in (−π, π], n̂_i = (cos φ_i, sin φ_i)."""
         nrm = self.normals
-        return np.arctan2(nrm[:, 1], nrm[:, 0])
+        return np.asarray(wrap_angle(np.arctan2(nrm[:, 1], nrm[:, 0])), dtype=float)
 
     @property
     def d(self) -> NDArray[np.float64]:

@@ -161,8 +161,8 @@ def interpolate_poses(
     inside = (tq >= t[0]) & (tq <= t[-1])
     idx = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
     t0, t1 = t[idx], t[idx + 1]
-    if max_gap is not None:
-        inside &= (t1 - t0) <= max_gap
+    if max_gap is not None:  # a query exactly at a sample keeps that sample
+        inside &= ((t1 - t0) <= max_gap) | (tq == t0) | (tq == t1)
     alpha = (tq - t0) / (t1 - t0)
     res = interpolate(poses[idx], poses[idx + 1], alpha)
     out[inside] = res[inside]
