@@ -1,0 +1,221 @@
+"""The simulator's oracle: true state, contacts and wrenches from MuJoCo (DESIGN §3.3).
+
+Everything is in the plane frame P. Forces come from MuJoCo's contacts (`mj_contactForce`,
+summed per environment body); geometry (which object vertices / palm ends touch what) is decided
+geometrically with `SolverSpec.contact_tolerance`, and the mode from the relative tangential
+velocity at the contact against `SolverSpec.slip_speed`, signed as in ContactState.msg:
+hand → relative motion of the hand along +t̂_h; ground → object along +x; walls → object along +y.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ccr_replay.sim.scene import Scene
+
+__all__ = ["CONTACT_NAMES", "ContactInfo", "OracleSample", "observe"]
+
+#: Contact names of the oracle, in publishing order.
+CONTACT_NAMES: tuple[str, ...] = ("hand", "ground", "wall_left", "wall_right")
+
+
+@dataclass
+class ContactInfo:
+    """One contact of the object (fields of ccr_msgs/ContactState)."""
+
+    name: str
+    geometry: str = "none"
+    mode: str = "none"
+    points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    object_vertices: list[int] = field(default_factory=list)
+    normal: NDArray[np.float64] = field(default_factory=lambda: np.zeros(2))
+    f_normal: float = 0.0
+    f_tangent: float = 0.0
+    slip_velocity: float = 0.0
+    force: NDArray[np.float64] = field(default_factory=lambda: np.zeros(2))  #: on the object
+
+
+@dataclass
+class OracleSample:
+    """The true state at one instant (fields of ccr_msgs/SimState, plus helpers).
+
+    hand_pose, object_pose: (x, y, θ) in P (θ wrapped); vertices (N, 2) in P;
+    wrench: noise-free hand-on-object wrench (F_x, F_y, τ about the TCP) [N, N, N m];
+    hand_env_wrench: environment-on-hand wrench in P about the TCP (what the F/T feels);
+    ground_x: x of the ground contact point (vertex, or centre of the contact edge, or the
+    lowest vertex while off the ground) [m].
+    """
+
+    t: float
+    hand_pose: NDArray[np.float64]
+    object_pose: NDArray[np.float64]
+    s_hand: float
+    ground_x: float
+    vertices: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+    hand_env_wrench: NDArray[np.float64]
+    contacts: dict[str, ContactInfo]
+    com: NDArray[np.float64]
+
+
+def _wrap(a: float) -> float:
+    return float(np.arctan2(np.sin(a), np.cos(a)))
+
+
+def _point_velocity(pose: NDArray[np.float64], vel: NDArray[np.float64],
+                    p: NDArray[np.float64]) -> NDArray[np.float64]:
+    d = p - pose[:2]
+    return vel[:2] + vel[2] * np.array([-d[1], d[0]])
+
+
+def _faces(scene: Scene) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Outward unit face normals (N, 2) and offsets (N,) of the polygon in the object frame."""
+    cached = getattr(scene, "_faces_cache", None)
+    if cached is None:
+        V = scene.vertices
+        E = np.roll(V, -1, axis=0) - V
+        N = np.column_stack([E[:, 1], -E[:, 0]]) / np.linalg.norm(E, axis=1)[:, None]
+        cached = (N, np.sum(N * V, axis=1))
+        scene._faces_cache = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> OracleSample:
+    """The oracle sample of the scene's current MuJoCo state at sim time `t` [s]."""
+    m, d = scene.model, scene.data
+    opose = scene.object_pose()
+    hpose = scene.palm_pose()
+    ovel = scene.object_velocity()
+    hvel = scene.palm_velocity()
+    V = scene.vertices_in_plane()
+    th = hpose[2]
+    t_h = np.array([np.cos(th), np.sin(th)])
+    n_h = np.array([np.sin(th), -np.cos(th)])
+    r_h = hpose[:2]
+    obj_body = m.geom_bodyid[scene.object_mesh_geom]
+    palm_body = m.geom_bodyid[scene.palm_geom]
+    env_of_geom = {scene.ground_geom: "ground", **{g: w for w, g in scene.wall_geoms.items()}}
+
+    forces = {name: np.zeros(2) for name in CONTACT_NAMES}
+    hand_torque = 0.0  # torque about the TCP of the palm's forces on the object
+    env_on_hand = np.zeros(3)
+    nc = d.ncon
+    if nc:
+        # Elliptic cones: efc_force at a contact's address holds (normal, tangent 1, tangent 2)
+        # in the contact frame (what mj_contactForce returns); the normal points geom1 → geom2
+        # and the force acts on geom2.
+        geoms = np.asarray(d.contact.geom[:nc])
+        addr = np.asarray(d.contact.efc_address[:nc])
+        frames = np.asarray(d.contact.frame[:nc]).reshape(nc, 3, 3)
+        pos = np.asarray(d.contact.pos[:nc])
+        valid = addr >= 0
+        f_c = np.zeros((nc, 3))
+        f_c[valid] = d.efc_force[addr[valid, None] + np.arange(3)]
+        f_world = np.einsum("kij,ki->kj", frames, f_c)
+        bodies = m.geom_bodyid[geoms]
+        for i in range(nc):
+            if not valid[i]:
+                continue
+            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
+            b1, b2 = bodies[i]
+            f_p = np.array([f_world[i, 0], f_world[i, 2]])  # base (x, z) → P (x, y)
+            if obj_body in (b1, b2):
+                on_obj = f_p if b2 == obj_body else -f_p
+                other = g1 if b2 == obj_body else g2
+                if m.geom_bodyid[other] == palm_body:
+                    forces["hand"] += on_obj
+                    dx, dy = pos[i, 0] - r_h[0], pos[i, 2] - r_h[1]
+                    hand_torque += dx * on_obj[1] - dy * on_obj[0]
+                elif other in env_of_geom:
+                    forces[env_of_geom[other]] += on_obj
+            elif palm_body in (b1, b2):  # palm on ground / wall: env on hand
+                on_palm = f_p if b2 == palm_body else -f_p
+                dx, dy = pos[i, 0] - r_h[0], pos[i, 2] - r_h[1]
+                env_on_hand += np.array([on_palm[0], on_palm[1],
+                                         dx * on_palm[1] - dy * on_palm[0]])
+
+    wrench = np.array([forces["hand"][0], forces["hand"][1], hand_torque])
+    env_on_hand -= wrench
+
+    contacts: dict[str, ContactInfo] = {}
+    # hand: object vertices on the palm face, palm ends on the object
+    rel_v = V - r_h
+    on_palm = (rel_v @ n_h <= tolerance) & (np.abs(rel_v @ t_h) <= scene.palm_half_length)
+    verts = [int(i) for i in np.flatnonzero(on_palm)]
+    locs = [V[i] for i in verts]
+    FN, FD = _faces(scene)
+    co, so = np.cos(opose[2]), np.sin(opose[2])
+    for sgn in (-1.0, 1.0):
+        end = r_h + sgn * scene.palm_half_length * t_h
+        dp = end - opose[:2]
+        p_obj = np.array([co * dp[0] + so * dp[1], -so * dp[0] + co * dp[1]])
+        if float(np.max(FN @ p_obj - FD)) <= tolerance:
+            locs.append(end)
+    hand = ContactInfo("hand", normal=n_h.copy(), force=forces["hand"].copy())
+    if locs:
+        arr = np.array(locs)
+        order = np.argsort(arr @ t_h)
+        arr = arr[order]
+        if len(arr) >= 2 and np.linalg.norm(arr[-1] - arr[0]) > 2 * tolerance:
+            hand.geometry, hand.points = "flush", arr[[0, -1]]
+        else:
+            hand.geometry, hand.points = "point", arr.mean(axis=0, keepdims=True)
+        hand.object_vertices = verts
+        c = hand.points.mean(axis=0)
+        rel = _point_velocity(hpose, hvel, c) - _point_velocity(opose, ovel, c)
+        hand.slip_velocity = float(rel @ t_h)
+    contacts["hand"] = hand
+
+    # ground and walls: object vertices
+    h = scene.ground_height
+    env_specs = [("ground", np.array([0.0, 1.0]), lambda v: v[1] - h, 0)]
+    if "wall_left" in scene.walls:
+        xl = scene.walls["wall_left"]
+        env_specs.append(("wall_left", np.array([1.0, 0.0]), lambda v, xl=xl: v[0] - xl, 1))
+    if "wall_right" in scene.walls:
+        xr = scene.walls["wall_right"]
+        env_specs.append(("wall_right", np.array([-1.0, 0.0]), lambda v, xr=xr: xr - v[0], 1))
+    for name, normal, dist, axis in env_specs:
+        ci = ContactInfo(name, normal=normal, force=forces[name].copy())
+        idx = [i for i, v in enumerate(V) if dist(v) <= tolerance]
+        if idx:
+            pts = V[idx]
+            order = np.argsort(pts[:, 1 - axis])  # along the surface: x for ground, y for walls
+            idx = [idx[k] for k in order]
+            pts = pts[order]
+            ci.object_vertices = idx
+            if len(idx) >= 2:
+                ci.geometry, ci.points = "flush", pts[[0, -1]]
+            else:
+                ci.geometry, ci.points = "point", pts
+            c = ci.points.mean(axis=0)
+            ci.slip_velocity = float(_point_velocity(opose, ovel, c)[axis])
+        contacts[name] = ci
+    for name in CONTACT_NAMES:
+        ci = contacts.setdefault(name, ContactInfo(name))
+        tangent = np.array([ci.normal[1], -ci.normal[0]])
+        ci.f_normal = float(ci.force @ ci.normal)
+        ci.f_tangent = float(ci.force @ tangent)
+        if ci.geometry != "none":
+            if abs(ci.slip_velocity) < slip_speed:
+                ci.mode = "stick"
+            else:
+                ci.mode = "slide_positive" if ci.slip_velocity > 0 else "slide_negative"
+
+    g = contacts["ground"]
+    ground_x = float(g.points[:, 0].mean()) if g.geometry != "none" else \
+        float(V[np.argmin(V[:, 1]), 0])
+    c, s = np.cos(opose[2]), np.sin(opose[2])
+    com = opose[:2] + np.array([c * scene.com[0] - s * scene.com[1],
+                                s * scene.com[0] + c * scene.com[1]])
+    return OracleSample(
+        t=t,
+        hand_pose=np.array([hpose[0], hpose[1], _wrap(hpose[2])]),
+        object_pose=np.array([opose[0], opose[1], _wrap(opose[2])]),
+        s_hand=float(t_h @ (r_h - opose[:2])),
+        ground_x=ground_x, vertices=V, wrench=wrench, hand_env_wrench=env_on_hand,
+        contacts=contacts, com=com,
+    )
