@@ -29,6 +29,7 @@ _COMMAND_MODULES = (
     "shapes",
     "run",
     "report",
+    "vision",
 )
 
 for _name in _COMMAND_MODULES:

@@ -4,7 +4,8 @@ vertices in the plane frame P, one estimate per frame (thesis App. B, §3.4; DES
 Feed it in log-time order:
 - `update_hand_pose(t, x_h, y_h, theta_h)` — TCP pose in P [s, m, m, rad];
 - `update_wrench(t, f_x, f_y, tau)` — hand-on-object wrench in P [s, N, N, N·m]; only
-  F_n = F·n̂_h (with the latest θ_h) is used, to decide whether the palm seed applies;
+  F_n = F·n̂_h (with the latest θ_h) is used, to decide whether the palm seed applies
+  (or `update_normal_force(t, f_normal)` when F_n is known);
 - `update(frame)` — a camera frame (anything with `.t` [s], `.image()` → BGR uint8, and
   optionally `.index`); returns a `VisionEstimate` or None ("no estimate" for that frame,
   counted in `failures` by kind, see `FAILURE_KINDS`).
@@ -117,6 +118,11 @@ class VisionEstimator:
         th = self._pose[2]
         self._f_normal = f_x * math.sin(th) - f_y * math.cos(th)
 
+    def update_normal_force(self, t: float, f_normal: float) -> None:
+        """Latest palm normal force F_n = F·n̂_h [N] (as `WrenchSample.f_normal`)."""
+        if math.isfinite(f_normal):
+            self._f_normal = float(f_normal)
+
     def seed_points(self) -> tuple[np.ndarray, str] | None:
         """Candidate seeds (C, 2) in P [m], App. B seed first, and their source
         ("palm" | "previous"); None when there is no seed."""
@@ -124,8 +130,14 @@ class VisionEstimator:
         if self._pose is not None and self._f_normal > p.seed_contact_force_n:
             x, y, th = self._pose
             n_hat = np.array([math.sin(th), -math.cos(th)])
-            offsets = (p.seed_offset_m, *p.fallback_seed_offsets_m)
-            return np.array([[x, y]]) + np.asarray(offsets)[:, None] * n_hat, "palm"
+            t_hat = np.array([math.cos(th), math.sin(th)])
+            depths = (p.seed_offset_m, *p.fallback_seed_offsets_m)
+            pts = [np.array([x, y]) + d * n_hat for d in depths]
+            for lat in p.fallback_seed_lateral_m:
+                for d in depths:
+                    for sgn in (-1.0, 1.0):
+                        pts.append(np.array([x, y]) + d * n_hat + sgn * lat * t_hat)
+            return np.array(pts), "palm"
         if self.previous is not None:
             c = self.previous.centroid
             pts = [c]

@@ -258,6 +258,10 @@ def random_tests(
     return np.column_stack([px, py]), acc
 
 
+def _touches_border(mask: np.ndarray) -> bool:
+    return bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+
+
 def _in_image(seed: np.ndarray, h: int, w: int) -> bool:
     return bool(
         np.all(np.isfinite(seed)) and -0.5 <= seed[0] < w - 0.5 and -0.5 <= seed[1] < h - 0.5
@@ -274,9 +278,11 @@ def run_heuristic(
     seed_px: the seed pixel (u, v), or (C, 2) candidate seed pixels in order of preference —
     the App. B seed first, then fall-backs (see `VisionEstimator`). Each candidate in the image
     whose nearest lattice point is not already in an earlier candidate's blob is flood-filled;
-    the blob with the most lattice points wins (ties: the earlier). With one candidate this is
-    exactly App. B. A seed disk on the object's tag fills only a tag cell or ring, so a
-    fall-back seed on the face beats it.
+    among the valid blobs (at least `min_blob_points`, and not touching the image border when
+    `reject_border_blobs`) the one with the most lattice points wins (ties: the earlier); with
+    no valid blob the first candidate's blob is reported (and fails). With one candidate this
+    is exactly App. B. A seed disk on the object's tag fills only a tag cell or the quiet-zone
+    ring, so a fall-back seed on the face beats it.
 
     Never raises for a frame on which nothing is found: the result's `failure` says why.
     Raises `VisionError` only for an unusable image array or parameters.
@@ -309,6 +315,7 @@ def run_heuristic(
         return HeuristicResult(**base)  # type: ignore[arg-type]
 
     best = None
+    first = None
     covered: np.ndarray | None = None
     for cand in cands:
         if not _in_image(cand, h, w):
@@ -322,11 +329,17 @@ def run_heuristic(
         mask, seed_ok, mean = flood_fill(image, seeds, stride, params.color_distance)
         size = int(mask.sum())
         covered = mask if covered is None else covered | mask
-        if best is None or size > best[0]:
-            best = (size, cand, seeds, seed_ok, mask, mean)
-    if best is None:
+        valid = size >= max(1, params.min_blob_points) and not (
+            params.reject_border_blobs and _touches_border(mask)
+        )
+        entry = (valid, size, cand, seeds, seed_ok, mask, mean)
+        if first is None:
+            first = entry
+        if valid and (best is None or size > best[1]):
+            best = entry
+    if first is None:
         return fail("seed_off_image")
-    _, seed, seeds, seed_ok, mask, mean = best
+    _, _, seed, seeds, seed_ok, mask, mean = best if best is not None else first
     i, j = np.nonzero(mask)
     lattice = np.column_stack([j * stride, i * stride]).astype(np.int64)
     common: dict[str, object] = dict(
@@ -336,9 +349,7 @@ def run_heuristic(
         return fail("occluded", **common)
     centroid = lattice.mean(axis=0)
     common["centroid_px"] = centroid
-    if params.reject_border_blobs and (
-        mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any()
-    ):
+    if params.reject_border_blobs and _touches_border(mask):
         return fail("occluded", **common)
     boundary = boundary_lattice_points(mask, stride)
     common["boundary_points"] = boundary

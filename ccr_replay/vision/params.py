@@ -27,15 +27,18 @@ class VisionParams:
     reference_width_px: float = 1280.0
     #: Seed from the palm: palm centre (TCP) + this distance along n̂_h [m] (App. B, DESIGN §7).
     seed_offset_m: float = 0.03
-    #: Fall-back palm seeds [m along n̂_h], tried after the App. B seed when it does not sit on
-    #: the object's face: the simulator's (and the lab's) objects carry a tag at the centroid,
-    #: and on a 15 cm triangle or a 10 cm square the 3 cm seed lands on it (the largest blob
-    #: wins, see `run_heuristic`). Empty = App. B only.
-    fallback_seed_offsets_m: tuple[float, ...] = (0.015,)
+    #: Fall-back palm seeds, tried after the App. B seed: these distances along n̂_h [m] ...
+    fallback_seed_offsets_m: tuple[float, ...] = (0.015, 0.008)
+    #: ... and each of the n̂_h distances (App. B's included) shifted by ± these along t̂_h [m].
+    #: Why: the simulator's (and the lab's) objects carry a tag at the centroid; with its white
+    #: quiet zone it covers the App. B seed on a 15 cm triangle or a 10 cm square, and a seed
+    #: disk on the tag fills only a cell or the quiet-zone ring. The largest valid blob wins
+    #: (see `run_heuristic`). Empty tuples = App. B only.
+    fallback_seed_lateral_m: tuple[float, ...] = (0.03,)
     #: Fall-back seeds when seeding from the previous estimate: the centroid (App. B) first,
     #: then the points centroid + f·(v_i − centroid) for each previous vertex v_i, f = this
-    #: (0 = App. B only).
-    fallback_vertex_fraction: float = 0.6
+    #: (0 = App. B only; 0.7 clears a centred tag with quiet zone on the library's shapes).
+    fallback_vertex_fraction: float = 0.7
     #: The palm seed is used while the normal force F_n exceeds this [N]; otherwise the seed is
     #: the mean of the previous estimate's vertices.
     seed_contact_force_n: float = 2.0

@@ -117,6 +117,7 @@ def make_frame(
     jpeg_quality: int = 85,
     seed: int = 0,
     tag: bool = True,
+    tag_size: float = 0.045,
     palm: bool = True,
 ) -> SyntheticFrame:
     """Render the scene described in the module docstring (BGR uint8, 640×480)."""
@@ -130,10 +131,24 @@ def make_frame(
     img = np.clip(img, 0, 255).astype(np.uint8)
     _fill(img, to_px(v), colour)
     if tag:
+        # like the simulator's tag: size s (black border included) on a white quiet zone of
+        # 10/8·s, 6×6 random data cells of s/8, centred on the vertex mean, axis-aligned in P
         c = v.mean(axis=0)
-        for half, col in ((0.016, (255, 255, 255)), (0.012, (0, 0, 0)), (0.005, (255, 255, 255))):
-            sq = c + np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
-            _fill(img, to_px(sq), col)
+        cell = tag_size / 8
+
+        def square(x0, y0, x1, y1):
+            return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+
+        q = 0.625 * tag_size
+        _fill(img, to_px(c + square(-q, -q, q, q)), (255, 255, 255))
+        q = 0.5 * tag_size
+        _fill(img, to_px(c + square(-q, -q, q, q)), (0, 0, 0))
+        bits = rng.integers(0, 2, size=(6, 6))
+        for i in range(6):
+            for j in range(6):
+                if bits[i, j]:
+                    x0, y0 = -q + (j + 1) * cell, -q + (i + 1) * cell
+                    _fill(img, to_px(c + square(x0, y0, x0 + cell, y0 + cell)), (255, 255, 255))
     if face is None:
         face = int(np.argmax((v + np.roll(v, -1, axis=0))[:, 1]))  # the highest face
     hand = palm_on_face(v, face)
@@ -166,15 +181,18 @@ def seed_px_from_palm(hand: tuple[float, float, float], offset: float = 0.03) ->
     return to_px(p)[0]
 
 
-def test_scenes() -> list[SyntheticFrame]:
+def scenes() -> list[SyntheticFrame]:
     """A small, varied set of frames: triangle, square, rectangle, pentagon, hexagon."""
     rect = np.array([[-0.06, 0.0], [0.06, 0.0], [0.06, 0.07], [-0.06, 0.07]])
     tilted_sq = regular_polygon(4, 0.09, centre=(0.02, 0.07), angle=math.radians(20))
     return [
-        make_frame(regular_polygon(3, 0.14, centre=(0.0, 0.05)), seed=1),
-        make_frame(regular_polygon(4, 0.10, centre=(0.0, 0.05)), seed=2),
-        make_frame(rect, seed=3, colour=(200, 120, 40)),
-        make_frame(regular_polygon(5, 0.08, centre=(-0.03, 0.06)), seed=4),
-        make_frame(regular_polygon(6, 0.06, centre=(0.03, 0.06)), seed=5, colour=(40, 170, 60)),
-        make_frame(tilted_sq, seed=6),
+        make_frame(regular_polygon(3, 0.15, centre=(0.0, 0.05)), seed=1),
+        make_frame(regular_polygon(4, 0.10, centre=(0.0, 0.05)), seed=2, tag_size=0.05),
+        make_frame(rect, seed=3, colour=(200, 120, 40), tag_size=0.04),
+        make_frame(regular_polygon(5, 0.09, centre=(-0.03, 0.06)), seed=4, tag_size=0.04),
+        make_frame(
+            regular_polygon(6, 0.06, centre=(0.03, 0.06)), seed=5, colour=(40, 170, 60),
+            tag_size=0.04,
+        ),
+        make_frame(tilted_sq, seed=6, tag_size=0.04),
     ]

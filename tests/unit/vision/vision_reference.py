@@ -87,8 +87,9 @@ def _dist2(c, m) -> float:
 def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None = None) -> dict:
     """Run the heuristic; returns a dict of plain lists (same fields as `HeuristicResult`).
 
-    seed_px: one seed pixel or a list of candidates (the largest blob wins, ties: the first;
-    a candidate whose nearest lattice point lies in an earlier blob is skipped).
+    seed_px: one seed pixel or a list of candidates (the largest valid blob wins, ties: the
+    first; a candidate whose nearest lattice point lies in an earlier blob is skipped; with no
+    valid blob the first candidate's blob goes on, and fails).
     """
     params = params or VisionParams()
     h, w = image.shape[:2]
@@ -102,6 +103,7 @@ def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None 
     nh = (h - 1) // stride + 1
     nw = (w - 1) // stride + 1
     best = None
+    first = None
     covered: set = set()
     for su, sv in cands:
         if not (-0.5 <= su < w - 0.5 and -0.5 <= sv < h - 0.5):
@@ -115,12 +117,19 @@ def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None 
         seeds, seed_ok, state, mean = _fill(pix, (su, sv), nh, nw, stride, radius, thr2)
         blob = {p for p, s in state.items() if s == 1}
         covered |= blob
-        if best is None or len(blob) > best[0]:
-            best = (len(blob), (su, sv), seeds, seed_ok, state, mean)
-    if best is None:
+        touches = any(i in (0, nh - 1) or j in (0, nw - 1) for i, j in blob)
+        valid = len(blob) >= max(1, params.min_blob_points) and not (
+            params.reject_border_blobs and touches
+        )
+        entry = (len(blob), (su, sv), seeds, seed_ok, state, mean)
+        if first is None:
+            first = entry
+        if valid and (best is None or len(blob) > best[0]):
+            best = entry
+    if first is None:
         out["failure"] = "seed_off_image"
         return out
-    _, seed, seeds, seed_ok, state, mean = best
+    _, seed, seeds, seed_ok, state, mean = best if best is not None else first
     out["seed_px"] = seed
     out["seed_points"] = [(j * stride, i * stride) for i, j in seeds]
     out["seed_accepted"] = seed_ok
