@@ -72,7 +72,8 @@ class FeasibilityParams:
         max_normal_force: optional limit F_n ≤ f_max [N] (App. D: none → 0).
         tol: slack threshold for "strict" inequalities (unit-norm rows; N or N·m scale).
         hand_face: object face touched by the palm (−1: face 0).
-        ground_vertex: object vertex on the ground (−1: the vertex farthest from the face).
+        ground_vertex: object vertex on the ground (−1: the vertex farthest from the face,
+            the lowest-index one on a tie).
     """
 
     mu_hand: float = 0.3
@@ -109,7 +110,9 @@ def _default_contacts(polygon: ConvexPolygon, hand_face: int, ground_vertex: int
                       ) -> tuple[int, int]:
     face = 0 if hand_face < 0 else hand_face % polygon.n
     if ground_vertex < 0:
-        ground_vertex = int(np.argmin(polygon.vertices @ polygon.normals[face]))
+        # the vertex farthest behind the face; on a tie (a face parallel to it) the first
+        h = polygon.vertices @ polygon.normals[face]
+        ground_vertex = int(np.flatnonzero(h <= h.min() + 1e-9)[0])
     return face, ground_vertex % polygon.n
 
 
