@@ -151,17 +151,40 @@ def sim_state_msg(t_ns: int, k: int = 0):
     T = _t()
     names = ("hand", "ground", "wall_left", "wall_right")
     contacts = [
-        contact_msg(n, "point" if i < 2 else "none", "stick" if i < 2 else "none", 5.0 + i + k,
-                    0.5 * i, 0.001 * k)
+        contact_msg(
+            n,
+            "point" if i < 2 else "none",
+            "stick" if i < 2 else "none",
+            5.0 + i + k,
+            0.5 * i,
+            0.001 * k,
+        )
         for i, n in enumerate(names)
     ]
     return T["ccr_msgs/msg/SimState"](
         header=header(t_ns, "plane"),
-        x_h=0.1 + k, y_h=0.2, theta_h=0.05, x_o=0.1, y_o=0.05, theta_o=0.01 * k,
-        s_hand=0.002, s_ground=0.003, h_ground=0.0, mu_hand=0.5, mu_ground=0.8, mu_wall=0.3,
-        mass=0.25, com_x=0.0, com_y=0.0,
-        vertices_x=np.array([0.05, 0.15, 0.1]), vertices_y=np.array([0.0, 0.0, 0.09]),
-        f_x=0.1, f_y=-5.0, tau=0.01, primitive="pivot", contacts=contacts,
+        x_h=0.1 + k,
+        y_h=0.2,
+        theta_h=0.05,
+        x_o=0.1,
+        y_o=0.05,
+        theta_o=0.01 * k,
+        s_hand=0.002,
+        s_ground=0.003,
+        h_ground=0.0,
+        mu_hand=0.5,
+        mu_ground=0.8,
+        mu_wall=0.3,
+        mass=0.25,
+        com_x=0.0,
+        com_y=0.0,
+        vertices_x=np.array([0.05, 0.15, 0.1]),
+        vertices_y=np.array([0.0, 0.0, 0.09]),
+        f_x=0.1,
+        f_y=-5.0,
+        tau=0.01,
+        primitive="pivot",
+        contacts=contacts,
         camera_in_base=T["geometry_msgs/msg/Pose"](
             position=T["geometry_msgs/msg/Point"](x=0.5, y=-1.0, z=0.3),
             orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
@@ -169,13 +192,21 @@ def sim_state_msg(t_ns: int, k: int = 0):
     )
 
 
-
 S45 = 0.7071067811865476
 RX90 = (S45, 0.0, 0.0, S45)  # +90 deg about x: base -> plane (DESIGN §3.3)
 
 
-def write_sim_log(path, fmt="mcap", *, n=40, dt_ns=5_000_000, t0=1_000_000_000, images=True,
-                  compression=None, extra=None):
+def write_sim_log(
+    path,
+    fmt="mcap",
+    *,
+    n=40,
+    dt_ns=5_000_000,
+    t0=1_000_000_000,
+    images=True,
+    compression=None,
+    extra=None,
+):
     """A small log with the `sim` profile's topics.
 
     The hand sits at base (0.3, -0.01, 0.2) with the ee axes x_ee = n_h pointing down in P
@@ -190,31 +221,60 @@ def write_sim_log(path, fmt="mcap", *, n=40, dt_ns=5_000_000, t0=1_000_000_000, 
     q_ee = _quat_from_columns((0, 0, -1), (1, 0, 0), (0, -1, 0))
     img = make_image(64, 48)
     with LogWriter(path, fmt, compression=compression) as w:
-        w.write("/tf_static", "tf2_msgs/msg/TFMessage", t0, tf_message([
-            transform_stamped(t0, "base", "plane", q=RX90),
-            transform_stamped(t0, "base", "camera_optical", tr=(0.3, -1.0, 0.1),
-                              q=(-S45, 0.0, 0.0, S45)),
-            transform_stamped(t0, "ee", "ft_sensor", tr=(0.0, 0.0, 0.0)),
-        ]))
-        w.write("/ccr/command", "ccr_msgs/msg/PrimitiveCommand", t0,
-                command_msg(t0, 0, "pivot", "start", 0.0628))
+        w.write(
+            "/tf_static",
+            "tf2_msgs/msg/TFMessage",
+            t0,
+            tf_message(
+                [
+                    transform_stamped(t0, "base", "plane", q=RX90),
+                    transform_stamped(
+                        t0, "base", "camera_optical", tr=(0.3, -1.0, 0.1), q=(-S45, 0.0, 0.0, S45)
+                    ),
+                    transform_stamped(t0, "ee", "ft_sensor", tr=(0.0, 0.0, 0.0)),
+                ]
+            ),
+        )
+        w.write(
+            "/ccr/command",
+            "ccr_msgs/msg/PrimitiveCommand",
+            t0,
+            command_msg(t0, 0, "pivot", "start", 0.0628),
+        )
         for k in range(n):
             t = t0 + k * dt_ns
-            w.write("/ccr/ee_pose", "geometry_msgs/msg/PoseStamped", t,
-                    pose_stamped(t, 0.3, -0.01, 0.2 + 0.001 * k, q_ee))
-            w.write("/ccr/ft_wrench", "geometry_msgs/msg/WrenchStamped", t,
-                    wrench_stamped(t, (-5.0, 0.5, 0.0), (0.0, 0.0, 0.02)))
+            w.write(
+                "/ccr/ee_pose",
+                "geometry_msgs/msg/PoseStamped",
+                t,
+                pose_stamped(t, 0.3, -0.01, 0.2 + 0.001 * k, q_ee),
+            )
+            w.write(
+                "/ccr/ft_wrench",
+                "geometry_msgs/msg/WrenchStamped",
+                t,
+                wrench_stamped(t, (-5.0, 0.5, 0.0), (0.0, 0.0, 0.02)),
+            )
             w.write("/ccr/sim/state", "ccr_msgs/msg/SimState", t, sim_state_msg(t, k))
             if images and k % 6 == 0:
-                w.write("/ccr/camera/image/compressed", "sensor_msgs/msg/CompressedImage", t,
-                        compressed_msg(t, img, "png"))
-                w.write("/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", t,
-                        camera_info_msg(t))
+                w.write(
+                    "/ccr/camera/image/compressed",
+                    "sensor_msgs/msg/CompressedImage",
+                    t,
+                    compressed_msg(t, img, "png"),
+                )
+                w.write(
+                    "/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", t, camera_info_msg(t)
+                )
             if extra is not None:
                 extra(w, k, t)
         t_end = t0 + n * dt_ns
-        w.write("/ccr/command", "ccr_msgs/msg/PrimitiveCommand", t_end,
-                command_msg(t_end, 0, "pivot", "stop", 0.0628))
+        w.write(
+            "/ccr/command",
+            "ccr_msgs/msg/PrimitiveCommand",
+            t_end,
+            command_msg(t_end, 0, "pivot", "stop", 0.0628),
+        )
     return path
 
 
@@ -223,3 +283,8 @@ def _quat_from_columns(cx, cy, cz):
 
     R = np.column_stack([cx, cy, cz]).astype(float)
     return tuple(Rotation.from_matrix(R).as_quat())
+
+
+#: R_base<-ee at theta_h = 0 in the sim frames: x_ee = n_h = -z_base, y_ee = t_h = x_base,
+#: z_ee = z_P = -y_base.
+Q_SIM_0 = _quat_from_columns((0, 0, -1), (1, 0, 0), (0, -1, 0))

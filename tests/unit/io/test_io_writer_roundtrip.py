@@ -144,3 +144,30 @@ def test_writer_refuses_existing_target_and_unknown_things(tmp_path):
         LogWriter(tmp_path / "c.mcap", "mcap") as w,
     ):
         w.write("/x", "foo_msgs/msg/Bar", 1, object())
+
+
+@pytest.mark.parametrize(
+    ("fmt", "compression"),
+    [("bag", "bz2"), ("rosbag2-sqlite3", "zstd"), ("rosbag2-mcap", None), ("mcap", "lz4")],
+)
+def test_round_trip_through_our_reader(tmp_path, fmt, compression):
+    """The same round trip read by `ccr_replay.io`'s own source layer (detection + decode)."""
+    from ccr_replay.io.source import open_source
+
+    msgs = _messages()
+    path = _target(tmp_path, fmt)
+    with LogWriter(path, fmt, compression=compression) as w:
+        for m in msgs:
+            w.write(*m)
+    src = open_source(path)
+    try:
+        got = [(topic, t, src.decode(topic, raw)) for topic, t, raw in src.iter_raw()]
+        assert src.warnings == []
+        assert {k: v.index_count for k, v in src.topics.items()} == {
+            t: sum(1 for m in msgs if m[0] == t) for t in dict.fromkeys(m[0] for m in msgs)
+        }
+    finally:
+        src.close()
+    assert [(a, b) for a, b, _ in got] == [(a, c) for a, _, c, _ in msgs]
+    for (topic, _, _, want), (_, _, have) in zip(msgs, got, strict=True):
+        assert _plain(have) == _plain(want), topic
