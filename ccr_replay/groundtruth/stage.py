@@ -278,7 +278,11 @@ class GroundTruthStage:
             return interpolate_poses(ht, hp, q, gap)
         pose = at(t)
         dt = self.params.hand_velocity_dt
-        a, b = at(t - dt), at(t + dt)
-        vel = np.column_stack([(b[:, 0] - a[:, 0]) / (2 * dt), (b[:, 1] - a[:, 1]) / (2 * dt),
-                               wrap_angle(b[:, 2] - a[:, 2]) / (2 * dt)])
+        # central difference, one-sided at the ends of the hand trajectory
+        ta = np.clip(t - dt, ht[0], ht[-1])
+        tb = np.clip(t + dt, ht[0], ht[-1])
+        span = np.where(tb - ta > 0, tb - ta, np.nan)
+        a, b = at(ta), at(tb)
+        vel = np.column_stack([(b[:, 0] - a[:, 0]) / span, (b[:, 1] - a[:, 1]) / span,
+                               wrap_angle(b[:, 2] - a[:, 2]) / span])
         return pose, vel

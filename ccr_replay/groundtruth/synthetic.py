@@ -103,10 +103,9 @@ def _texture_to_tag(side_px: int, q: int, size: float) -> np.ndarray:
 
 
 def _background(width: int, height: int, rng: np.random.Generator) -> np.ndarray:
-    low = rng.uniform(90, 170, size=(height // 16 + 1, width // 16 + 1, 3)).astype(np.float32)
-    img = cv2.resize(low, (width, height), interpolation=cv2.INTER_CUBIC)
-    img += rng.normal(0, 6, size=img.shape).astype(np.float32)
-    return np.clip(img, 0, 255).astype(np.float32)
+    """Smooth random colour texture (float32 BGR) of the given size."""
+    low = rng.uniform(90, 170, size=(height // 48 + 2, width // 48 + 2, 3)).astype(np.float32)
+    return cv2.resize(low, (width, height), interpolation=cv2.INTER_LINEAR)
 
 
 def render_tags(
@@ -136,7 +135,7 @@ def render_tags(
     Ks[1, :] *= S
     Ks[0, 2] = S * (camera.K[0, 2] + 0.5) - 0.5
     Ks[1, 2] = S * (camera.K[1, 2] + 0.5) - 0.5
-    ideal = cv2.resize(_background(W, H, rng), (W * S, H * S), interpolation=cv2.INTER_LINEAR)
+    ideal = _background(W * S, H * S, rng)
     T_cam_P = invert_transform(T_P_cam)
 
     def plane_h(z: float) -> np.ndarray:
@@ -161,16 +160,32 @@ def render_tags(
         c, s = np.cos(tag.theta), np.sin(tag.theta)
         pose = np.array([[c, -s, tag.x], [s, c, tag.y], [0, 0, 1.0]])
         H_img = plane_h(tag.z) @ pose @ _texture_to_tag(side_px, q, tag.size)
-        warped = cv2.warpPerspective(
-            tex.astype(np.float32), H_img, (W * S, H * S), flags=cv2.INTER_LINEAR
-        )
-        mask = cv2.warpPerspective(
-            np.ones_like(tex, np.float32), H_img, (W * S, H * S), flags=cv2.INTER_LINEAR
-        )
-        for ch in range(3):
-            ideal[:, :, ch] = ideal[:, :, ch] * (1 - mask) + warped * mask
+        # warp only into the bounding box of the texture's image (with a 2 px border)
+        n = tex.shape[0]
+        box = np.array([[-0.5, -0.5, 1], [n - 0.5, -0.5, 1], [n - 0.5, n - 0.5, 1],
+                        [-0.5, n - 0.5, 1]]) @ H_img.T
+        uv = box[:, :2] / box[:, 2:3]
+        x0 = int(np.clip(np.floor(uv[:, 0].min()) - 2, 0, W * S))
+        x1 = int(np.clip(np.ceil(uv[:, 0].max()) + 3, 0, W * S))
+        y0 = int(np.clip(np.floor(uv[:, 1].min()) - 2, 0, H * S))
+        y1 = int(np.clip(np.ceil(uv[:, 1].max()) + 3, 0, H * S))
+        if x1 <= x0 or y1 <= y0:
+            continue
+        shift = np.array([[1, 0, -x0], [0, 1, -y0], [0, 0, 1.0]])
+        Hr = shift @ H_img
+        size = (x1 - x0, y1 - y0)
+        warped = cv2.warpPerspective(tex.astype(np.float32), Hr, size, flags=cv2.INTER_LINEAR)
+        mask = cv2.warpPerspective(np.ones_like(tex, np.float32), Hr, size,
+                                   flags=cv2.INTER_LINEAR)
+        roi = ideal[y0:y1, x0:x1]
+        roi *= (1.0 - mask)[:, :, None]
+        roi += (warped * mask)[:, :, None]
 
-    img = cv2.resize(ideal, (W, H), interpolation=cv2.INTER_AREA)
+    img = np.zeros((H, W, 3), np.float32)  # S×S box filter (exact pixel-centre mapping)
+    for i in range(S):
+        for j in range(S):
+            img += ideal[i::S, j::S]
+    img *= 1.0 / (S * S)
     if camera.has_distortion:
         # for every distorted output pixel, where is it in the ideal image?
         u, v = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
@@ -181,7 +196,9 @@ def render_tags(
     if blur_sigma > 0:
         img = cv2.GaussianBlur(img, (0, 0), blur_sigma)
     if noise_sigma > 0:
-        img = img + rng.normal(0, noise_sigma, size=img.shape).astype(np.float32)
+        noise = np.empty_like(img)
+        cv2.randn(noise, 0.0, float(noise_sigma))
+        img = img + noise
     out = np.clip(img + 0.5, 0, 255).astype(np.uint8)
     if jpeg_quality is not None:
         _ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(jpeg_quality)])
