@@ -135,6 +135,69 @@ class BoundaryFilter:
         b += step
         return b
 
+    def update_many(self, q: NDArray[np.float64], chunk: int = 512) -> NDArray[np.float64]:
+        """Feed (n, k) samples in order; same boundaries as n calls to `update`.
+
+        After the warm-up the boundaries only increase, so a sample at or below the boundary
+        at the start of a chunk cannot move it later in that chunk: only the few samples above
+        it are stepped through one by one, with the running max/min taken by cumulative
+        reductions. Same arithmetic per step as `update` (the running mean, used only in the
+        warm-up, may differ in the last bit).
+        """
+        q = np.asarray(q, dtype=float).reshape(-1, len(self.values))
+        start = 0
+        while start < len(q) and self.n_samples < self.warmup_samples:
+            self.update(q[start].copy())
+            start += 1
+        b = self.values
+        alpha, ratio = self.alpha, self.step_ratio
+        for c0 in range(start, len(q), chunk):
+            block = q[c0 : c0 + chunk]
+            n0 = self.n_samples
+            cmax = np.maximum.accumulate(np.vstack([self._max, block]), axis=0)[1:]
+            cmin = np.minimum.accumulate(np.vstack([self._min, block]), axis=0)[1:]
+            counts = n0 + 1 + np.arange(len(block))
+            inv = 1.0 / np.minimum(counts, ratio)
+            rows, cols = np.nonzero(block > b[None, :])
+            if len(rows):
+                order = np.lexsort((rows, cols))  # per direction, in time order
+                rows, cols = rows[order], cols[order]
+                qv = block[rows, cols]
+                smax = (cmax[rows, cols] - cmin[rows, cols]) * inv[rows]
+                counts_j = np.bincount(cols, minlength=len(b))
+                n_rounds = int(counts_j.max())
+                if len(rows) > 8 * n_rounds:
+                    # dense: step all directions at once, the r-th candidate of each per round
+                    # (padding q = −inf, Δ_max = 0 leaves b unchanged)
+                    first = np.concatenate([[0], np.cumsum(counts_j)[:-1]])
+                    rank = np.arange(len(rows)) - first[cols]
+                    qq = np.full((n_rounds, len(b)), -np.inf)
+                    ss = np.zeros((n_rounds, len(b)))
+                    qq[rank, cols] = qv
+                    ss[rank, cols] = smax
+                    step = np.empty_like(b)
+                    for r in range(n_rounds):
+                        np.subtract(qq[r], b, out=step)
+                        np.maximum(step, 0.0, out=step)
+                        step *= alpha
+                        np.minimum(step, ss[r], out=step)
+                        b += step
+                else:
+                    # sparse: plain floats, candidate by candidate
+                    bl = b.tolist()
+                    for r_q, r_s, j in zip(qv.tolist(), smax.tolist(), cols.tolist(),
+                                           strict=True):
+                        bj = bl[j]
+                        if r_q > bj:
+                            bl[j] = bj + min(alpha * (r_q - bj), r_s)
+                    b[:] = bl
+            self._max = cmax[-1].copy()
+            self._min = cmin[-1].copy()
+            n1 = n0 + len(block)
+            self._mean = (self._mean * n0 + block.sum(axis=0)) / n1
+            self.n_samples = n1
+        return b
+
     @property
     def running_max(self) -> NDArray[np.float64]:
         """Largest value seen per channel (−inf before any sample)."""
@@ -405,10 +468,9 @@ class OnlineHullEstimator:
         self.filter.update(self.directions @ p)
 
     def add_many(self, points: ArrayLike) -> None:
-        """Feed (n, 2) points in order (same result as n calls to `add`)."""
+        """Feed (n, 2) points in order (same boundaries as n calls to `add`, much faster)."""
         q = np.asarray(points, dtype=float).reshape(-1, 2) @ self.directions.T
-        for row in q:
-            self.filter.update(row)
+        self.filter.update_many(q)
 
     def build(self, floor: float | None = None) -> HullEstimate | None:
         """The current estimate (None while no bounded polygon with three edges exists).
