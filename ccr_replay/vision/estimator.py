@@ -168,7 +168,19 @@ class VisionEstimator:
                 f"vision: frame {getattr(frame, 'index', '?')} is {image.shape[1]}×"
                 f"{image.shape[0]}, camera_info says {self.camera.width}×{self.camera.height}"
             )
-        result = run_heuristic(image, seeds_px, self.params)
+        hint: dict[str, Any] = {}
+        if source == "palm" and self._pose is not None:
+            x, y, th = self._pose
+            half = self.params.palm_half_length_m
+            ends = np.array([[x, y]]) + np.array([[-half], [half]]) * [math.cos(th), math.sin(th)]
+            hint["palm_px"] = self.camera.project(ends)
+        elif source == "previous" and self.previous is not None:
+            v = self.previous.vertices_px
+            area = 0.5 * abs(
+                float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(np.roll(v[:, 0], -1), v[:, 1]))
+            )
+            hint["min_area_px"] = self.params.previous_area_fraction * area
+        result = run_heuristic(image, seeds_px, self.params, **hint)
         self.last_result = result
         if result.failure is not None:
             return self._fail(result.failure)

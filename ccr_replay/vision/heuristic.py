@@ -102,6 +102,7 @@ class HeuristicResult:
 
 
 _EMPTY_I = np.zeros((0, 2), dtype=np.int64)
+_TOUCH_POINTS = 3
 _EMPTY_F = np.zeros((0, 2), dtype=float)
 
 
@@ -268,10 +269,45 @@ def _in_image(seed: np.ndarray, h: int, w: int) -> bool:
     )
 
 
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances [px] of (N, 2) points to the segment a–b."""
+    dx, dy = float(b[0] - a[0]), float(b[1] - a[1])
+    dd = dx * dx + dy * dy
+    px = points[:, 0] - float(a[0])
+    py = points[:, 1] - float(a[1])
+    t = np.zeros(len(points)) if dd == 0.0 else np.clip((px * dx + py * dy) / dd, 0.0, 1.0)
+    ex = px - t * dx
+    ey = py - t * dy
+    return np.sqrt(ex * ex + ey * ey)
+
+
+def _confirmed(
+    mask: np.ndarray,
+    stride: int,
+    size: int,
+    palm: np.ndarray | None,
+    touch: float,
+    min_area_px: float | None,
+) -> bool:
+    """Whether a valid blob is certainly the object, so that no later candidate is tried:
+    it touches the palm segment (at least `_TOUCH_POINTS` lattice points within `touch` px: a
+    face along the palm, not the corner of a tag's quiet zone near it), or it covers at least
+    `min_area_px` px² (size·δ²). Only an early exit: without it the largest valid blob wins."""
+    if palm is not None:
+        i, j = np.nonzero(mask)
+        pts = np.column_stack([j * stride, i * stride]).astype(float)
+        if np.count_nonzero(_segment_distance(pts, palm[0], palm[1]) <= touch) >= _TOUCH_POINTS:
+            return True
+    return min_area_px is not None and size * stride * stride >= min_area_px
+
+
 def run_heuristic(
     image: np.ndarray,
     seed_px: tuple[float, float] | np.ndarray,
     params: VisionParams | None = None,
+    *,
+    palm_px: np.ndarray | None = None,
+    min_area_px: float | None = None,
 ) -> HeuristicResult:
     """Run the App. B heuristic on one BGR uint8 image.
 
@@ -283,6 +319,12 @@ def run_heuristic(
     no valid blob the first candidate's blob is reported (and fails). With one candidate this
     is exactly App. B. A seed disk on the object's tag fills only a tag cell or the quiet-zone
     ring, so a fall-back seed on the face beats it.
+
+    Candidates are tried in order and the search stops at the first valid blob that is
+    certainly the object: one that touches the palm contact segment `palm_px` ((2, 2) end
+    points [px]; within `palm_touch_px`, scaled) — the object touches the palm while F_n > 2 N —
+    or covers at least `min_area_px` [px²] (used with the previous estimate's area). So the
+    fall-backs cost nothing when the App. B seed is good.
 
     Never raises for a frame on which nothing is found: the result's `failure` says why.
     Raises `VisionError` only for an unusable image array or parameters.
@@ -314,6 +356,8 @@ def run_heuristic(
         base.update(kw)
         return HeuristicResult(**base)  # type: ignore[arg-type]
 
+    palm = None if palm_px is None else np.asarray(palm_px, dtype=float).reshape(2, 2)
+    touch = params.palm_touch_px * w / params.reference_width_px
     best = None
     first = None
     covered: np.ndarray | None = None
@@ -337,6 +381,9 @@ def run_heuristic(
             first = entry
         if valid and (best is None or size > best[1]):
             best = entry
+        if valid and _confirmed(mask, stride, size, palm, touch, min_area_px):
+            best = entry
+            break
     if first is None:
         return fail("seed_off_image")
     _, _, seed, seeds, seed_ok, mask, mean = best if best is not None else first

@@ -39,6 +39,15 @@ class VisionParams:
     #: then the points centroid + f·(v_i − centroid) for each previous vertex v_i, f = this
     #: (0 = App. B only; 0.7 clears a centred tag with quiet zone on the library's shapes).
     fallback_vertex_fraction: float = 0.7
+    #: Half length l of the palm contact segment [m] (DESIGN §2: 2l = 0.10 m).
+    palm_half_length_m: float = 0.05
+    #: A valid blob with at least 3 lattice points within this distance of the palm contact
+    #: segment [px at reference width; 1.5 δ] is the object (it lies along the palm): no
+    #: further seed is tried.
+    palm_touch_px: float = 12.0
+    #: A valid blob covering at least this fraction of the previous estimate's area is the
+    #: object (when seeding from the previous estimate): no further seed is tried.
+    previous_area_fraction: float = 0.5
     #: The palm seed is used while the normal force F_n exceeds this [N]; otherwise the seed is
     #: the mean of the previous estimate's vertices.
     seed_contact_force_n: float = 2.0

@@ -57,14 +57,24 @@ def _nearest_errors(est_vertices: np.ndarray, true_vertices: np.ndarray) -> np.n
     return d.min(axis=1)
 
 
+def _palm_px(hand) -> np.ndarray:
+    """The palm contact segment's end points in pixels (hand-written projection)."""
+    x, y, th = hand
+    t_hat = np.array([math.cos(th), math.sin(th)])
+    return to_px(np.array([[x, y]]) + np.array([[-0.05], [0.05]]) * t_hat)
+
+
+@pytest.mark.parametrize("hint", [True, False], ids=["palm-hint", "largest-blob"])
 @pytest.mark.parametrize("k", range(len(SCENES)))
-def test_fast_matches_reference(k: int) -> None:
+def test_fast_matches_reference(k: int, hint: bool) -> None:
     scene = SCENES[k]
     params = VisionParams()
     seeds = _palm_seeds(scene.hand_pose, params)
-    fast = run_heuristic(scene.image, seeds, params)
-    ref = reference_heuristic(scene.image, seeds, params)
+    palm = _palm_px(scene.hand_pose) if hint else None
+    fast = run_heuristic(scene.image, seeds, params, palm_px=palm)
+    ref = reference_heuristic(scene.image, seeds, params, palm_px=palm)
     assert fast.failure is None and ref["failure"] is None
+    assert tuple(fast.seed_px.tolist()) == tuple(ref["seed_px"])
     assert [tuple(p) for p in fast.seed_points.tolist()] == ref["seed_points"]
     assert [tuple(p) for p in fast.lattice_points.tolist()] == ref["lattice_points"]
     assert np.array_equal(fast.blob_mean_bgr, np.array(ref["blob_mean_bgr"]))

@@ -84,7 +84,31 @@ def _dist2(c, m) -> float:
     return d0 * d0 + d1 * d1 + d2 * d2
 
 
-def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None = None) -> dict:
+def _confirmed(blob, stride, palm_px, touch, min_area_px) -> bool:
+    """Three lattice points of the blob within `touch` of the palm segment, or enough area."""
+    if palm_px is not None:
+        (ax, ay), (bx, by) = [(float(u), float(v)) for u, v in palm_px]
+        dx, dy = bx - ax, by - ay
+        dd = dx * dx + dy * dy
+        near = 0
+        for i, j in blob:
+            px, py = j * stride - ax, i * stride - ay
+            t = 0.0 if dd == 0.0 else min(max((px * dx + py * dy) / dd, 0.0), 1.0)
+            ex, ey = px - t * dx, py - t * dy
+            if math.sqrt(ex * ex + ey * ey) <= touch:
+                near += 1
+        if near >= 3:
+            return True
+    return min_area_px is not None and len(blob) * stride * stride >= min_area_px
+
+
+def reference_heuristic(
+    image: np.ndarray,
+    seed_px,
+    params: VisionParams | None = None,
+    palm_px=None,
+    min_area_px: float | None = None,
+) -> dict:
     """Run the heuristic; returns a dict of plain lists (same fields as `HeuristicResult`).
 
     seed_px: one seed pixel or a list of candidates (the largest valid blob wins, ties: the
@@ -102,6 +126,7 @@ def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None 
     out: dict = {"stride": stride, "failure": None}
     nh = (h - 1) // stride + 1
     nw = (w - 1) // stride + 1
+    touch = params.palm_touch_px * scale
     best = None
     first = None
     covered: set = set()
@@ -126,6 +151,9 @@ def reference_heuristic(image: np.ndarray, seed_px, params: VisionParams | None 
             first = entry
         if valid and (best is None or len(blob) > best[0]):
             best = entry
+        if valid and _confirmed(blob, stride, palm_px, touch, min_area_px):
+            best = entry
+            break
     if first is None:
         out["failure"] = "seed_off_image"
         return out
