@@ -30,6 +30,7 @@ _COMMAND_MODULES = (
     "run",
     "report",
     "vision",
+    "simulate",
 )
 
 for _name in _COMMAND_MODULES:
