@@ -31,6 +31,7 @@ _COMMAND_MODULES = (
     "report",
     "vision",
     "simulate",
+    "friction",
 )
 
 for _name in _COMMAND_MODULES:

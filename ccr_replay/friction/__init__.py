@@ -23,8 +23,13 @@ from ccr_replay.friction.params import (
     ModeParams,
     WallParams,
 )
-from ccr_replay.friction.replay import TIMESERIES_COLUMNS, FrictionRun, replay_friction
-from ccr_replay.friction.scoring import GRAVITY, score_against_oracle, true_ground_cone_rows
+from ccr_replay.friction.replay import TIMESERIES_COLUMNS, FrictionRun, replay_friction, replay_log
+from ccr_replay.friction.scoring import (
+    GRAVITY,
+    friction_summary,
+    score_against_oracle,
+    true_ground_cone_rows,
+)
 from ccr_replay.friction.stage import FrictionEstimate, FrictionEstimator, WrenchSample
 
 __all__ = [
@@ -46,10 +51,12 @@ __all__ = [
     "WallParams",
     "WrenchSample",
     "detect_walls",
+    "friction_summary",
     "hand_cone_rows",
     "hand_theta_measurement",
     "prior_ground_rows",
     "replay_friction",
+    "replay_log",
     "score_against_oracle",
     "split_ground_rows",
     "true_ground_cone_rows",

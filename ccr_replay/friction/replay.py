@@ -8,6 +8,7 @@ row per wrench sample. Reading the log is the caller's job.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -18,7 +19,7 @@ from ccr_replay.friction.params import FrictionParams
 from ccr_replay.friction.stage import FrictionEstimate, FrictionEstimator, WrenchSample
 from ccr_replay.model.hull import HullStages
 
-__all__ = ["TIMESERIES_COLUMNS", "FrictionRun", "replay_friction"]
+__all__ = ["TIMESERIES_COLUMNS", "FrictionRun", "replay_friction", "replay_log"]
 
 _REQUIRED = ("t", "f_x", "f_y", "f_normal", "f_tangent")
 
@@ -152,3 +153,11 @@ def replay_friction(
     for c in ("hand_mode", "ground_mode"):
         ts[c] = ts[c].astype(str)
     return FrictionRun(params, ts, est.estimate, est.ground.stages(), polygons)
+
+
+def replay_log(planar: Any, params: FrictionParams | None = None) -> FrictionRun:
+    """`replay_friction` on an opened `ccr_replay.io.PlanarLog` (its wrench and commands).
+
+    The log object does the reading; this function only asks it for its two tables.
+    """
+    return replay_friction(planar.wrench(), planar.commands(), params)

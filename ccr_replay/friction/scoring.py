@@ -34,7 +34,7 @@ from ccr_replay.friction.errors import FrictionError
 from ccr_replay.friction.replay import FrictionRun
 from ccr_replay.model.hull import clip_polygon, polygon_area
 
-__all__ = ["GRAVITY", "score_against_oracle", "true_ground_cone_rows"]
+__all__ = ["GRAVITY", "friction_summary", "score_against_oracle", "true_ground_cone_rows"]
 
 #: Gravitational acceleration [m/s²] (MuJoCo's default, used by the simulator).
 GRAVITY = 9.81
@@ -170,4 +170,40 @@ def score_against_oracle(
             out["wall_detection"] = None
     else:
         out["wall_detection"] = None
+    return out
+
+
+def friction_summary(run: FrictionRun, oracle: pd.DataFrame | None = None) -> dict[str, Any]:
+    """The JSON result of `ccr-replay friction`: the final estimate and, with an oracle, the
+    scores of `score_against_oracle` (their keys are present, as None, without one)."""
+    final = run.final
+    g = final.ground
+    ts = run.timeseries
+    out: dict[str, Any] = {
+        "samples": len(ts),
+        "duration": float(ts["t"].iloc[-1] - ts["t"].iloc[0]) if len(ts) else 0.0,
+        "mu_hand_final": final.mu_hand,
+        "mu_hand_estimate_final": math.tan(final.theta_hand),
+        "mu_hand_trusted": bool(final.hand_trusted),
+        "ground_polygon": None if g.polygon is None else g.polygon.tolist(),
+        "ground_rows": {
+            "slides_positive": {"A": g.a_pos.tolist(), "b": g.b_pos.tolist()},
+            "slides_negative": {"A": g.a_neg.tolist(), "b": g.b_neg.tolist()},
+            "liftoff": {"A": g.a_lift.tolist(), "b": g.b_lift.tolist()},
+            "from_prior": list(g.from_prior),
+        },
+        "ground_rebuilds": len(run.polygons),
+        "mode_fractions": {
+            c: {k: float(v) for k, v in ts[f"{c}_mode"].value_counts(normalize=True).items()}
+            for c in ("hand", "ground")
+        },
+        "wall_samples": int((ts["wall_left"] | ts["wall_right"]).sum()),
+        "scored": oracle is not None and len(oracle) > 0,
+    }
+    keys = ("mu_hand_true", "ground_cone_contained", "stick_precision", "stick_recall",
+            "slide_called_stick_rate", "wall_detection")
+    if out["scored"]:
+        out.update(score_against_oracle(run, oracle))
+    else:
+        out.update(dict.fromkeys(keys))
     return out

@@ -1,0 +1,169 @@
+"""`ccr-replay friction LOG [--out DIR] [--json]`: the friction estimator alone on a log (thesis
+§3.1, App. A), scored against the simulator oracle when the log has one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ccr_replay.config import config_hash, load_toml, override, to_dict
+from ccr_replay.friction import FrictionError, FrictionParams, friction_summary, replay_log
+from ccr_replay.io import open_log
+
+_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
+
+
+def _fmt(v: Any, spec: str = ".3f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def _write_outputs(out: Path, result: dict[str, Any], run: Any, oracle: Any) -> None:
+    """friction.json, friction_timeseries.parquet and the three figures into `out`, atomically
+    (built in a temporary sibling folder, then renamed over `out`)."""
+    import numpy as np
+
+    from ccr_replay.report.friction_figures import (
+        ground_cone_figure,
+        hand_cone_figure,
+        hull_steps_figure,
+    )
+
+    out = out.resolve()
+    if out.exists() and not out.is_dir():
+        raise FrictionError(f"{out}: --out must be a folder, a file of that name exists")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        (tmp / "friction.json").write_text(json.dumps(result, indent=2) + "\n")
+        ts = run.timeseries
+        ts.to_parquet(tmp / "friction_timeseries.parquet", index=False)
+        hand_slide = ground_slide = None
+        label = "estimated"
+        if oracle is not None and len(oracle):
+            t_or = oracle["t"].to_numpy(dtype=float)
+            j = np.clip(np.searchsorted(t_or, ts["t"].to_numpy(dtype=float)), 0, len(t_or) - 1)
+            hand_slide = oracle["hand_mode"].astype(str).str.startswith("slide").to_numpy()[j]
+            ground_slide = oracle["ground_mode"].astype(str).str.startswith("slide").to_numpy()[j]
+            label = "true"
+        else:
+            hand_slide = ts["hand_mode"].str.startswith("slide").to_numpy()
+            ground_slide = ts["ground_mode"].str.startswith("slide").to_numpy()
+        contact = ts["hand_mode"].to_numpy() != "none"
+        fig = hand_cone_figure(ts["f_normal"][contact], ts["f_tangent"][contact],
+                               result["mu_hand_final"], hand_slide[contact],
+                               mu_true=result.get("mu_hand_true"), truth_label=label)
+        fig.savefig(tmp / "hand_cone.png", dpi=110)
+        g = run.final.ground
+        rows = {"a_pos": g.a_pos, "b_pos": g.b_pos, "a_neg": g.a_neg, "b_neg": g.b_neg,
+                "a_lift": g.a_lift, "b_lift": g.b_lift}
+        fig = ground_cone_figure(ts["f_x"], ts["f_y"], g.polygon, rows, ground_slide,
+                                 mu_true=result.get("mu_ground_true"),
+                                 weight_true=result.get("weight_true"), truth_label=label)
+        fig.savefig(tmp / "ground_cone.png", dpi=110)
+        fed = ts[contact & ~ts["walls_allowed"].to_numpy()]
+        pts = np.column_stack([fed["f_x"], fed["f_y"]])
+        if run.params.ground.mirror:
+            pts = np.vstack([pts, pts * [-1.0, 1.0]])
+        if run.params.ground.include_origin:
+            pts = np.vstack([pts, [[0.0, 0.0]]])
+        fig = hull_steps_figure(pts, run.stages, title="App. A steps on the ground-cone forces")
+        fig.savefig(tmp / "hull_steps.png", dpi=100)
+        old = None
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+            os.replace(out, old / out.name)
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def register(app: typer.Typer) -> None:
+    """Register the `friction` command."""
+
+    @app.command()
+    def friction(
+        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        out: Annotated[
+            Path | None,
+            typer.Option("--out", help="Folder for friction.json, friction_timeseries.parquet, "
+                         "hand_cone.png, ground_cone.png and hull_steps.png."),
+        ] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+        profile: Annotated[
+            str, typer.Option("--profile", help="Topic profile (bundled name or TOML).")
+        ] = "sim",
+        clock: Annotated[
+            str, typer.Option("--clock", help="Time base: header (stamps) or log (receive).")
+        ] = "header",
+        config: Annotated[
+            Path | None,
+            typer.Option("--config", help="TOML file; its [friction] table overrides defaults."),
+        ] = None,
+        walls: Annotated[
+            str | None,
+            typer.Option("--walls", help="When walls are allowed: never, always or commands "
+                         "(during wall primitives; the default)."),
+        ] = None,
+    ) -> None:
+        """Hand and ground friction cones, stick/slip per contact and wall contact (thesis §3.1,
+        App. A); with the simulator oracle in the log, μ_h accuracy, ground-cone containment,
+        stick precision/recall, slides called stick and wall detection."""
+        params = FrictionParams()
+        if config is not None:
+            table = load_toml(config)
+            params = override(params, table.get("friction", {}), prefix="friction.")
+        if walls is not None:
+            params = override(params, {"walls": walls}, prefix="friction.")
+        if clock not in ("header", "log"):
+            raise FrictionError(f"--clock must be header or log, got {clock!r}")
+        with open_log(log, profile=profile, clock=clock) as planar:
+            run = replay_log(planar, params)
+            oracle = planar.oracle()
+            warnings = list(planar.warnings)
+        for w in warnings:
+            print(f"ccr-replay: warning: {w}", file=sys.stderr)
+        result = friction_summary(run, oracle)
+        resolved = to_dict(params)
+        result["log"] = str(log)
+        result["config"] = resolved
+        result["config_hash"] = config_hash(resolved)
+        if out is not None:
+            _write_outputs(out, result, run, oracle)
+        if as_json:
+            print(json.dumps(result, indent=2))
+            return
+        print(f"log:        {log}  ({result['samples']} wrench samples, "
+              f"{result['duration']:.1f} s)")
+        trusted = "trusted" if result["mu_hand_trusted"] else "prior, not yet trusted"
+        print(f"hand:       mu_h = {_fmt(result['mu_hand_final'])} ({trusted})"
+              + (f", true {_fmt(result['mu_hand_true'])}" if result["scored"] else ""))
+        poly = result["ground_polygon"]
+        print(f"ground:     {'prior only' if poly is None else f'{len(poly)}-gon hull'}, "
+              f"{result['ground_rebuilds']} rebuilds"
+              + (f", {_fmt(result['ground_cone_contained'], '.1%')} inside the true cone"
+                 if result["scored"] and result["ground_cone_contained"] is not None else ""))
+        if result["scored"]:
+            for c in ("hand", "ground"):
+                print(f"{c + ':':<11} stick precision {_fmt(result['stick_precision'][c])}, "
+                      f"recall {_fmt(result['stick_recall'][c])}, slides called stick "
+                      f"{_fmt(result['slide_called_stick_rate'][c], '.2%')}")
+            wd = result["wall_detection"]
+            if wd is not None:
+                print(f"walls:      precision {_fmt(wd['precision'])}, recall "
+                      f"{_fmt(wd['recall'])} ({wd['n_true']} true, {wd['n_estimated']} "
+                      "estimated samples)")
+        else:
+            print("scores:     no oracle in this log: not scored")
+        if out is not None:
+            print(f"output:     {out}")
