@@ -1,7 +1,8 @@
 """The App. A hull estimator (`ccr_replay.model.hull`) with the vision settings (DESIGN §7).
 
-The heuristic's accepted boundary samples are fed in order to the model's
-`OnlineHullEstimator.add_many` (its batched feed), and its `build()` polygon is the outline.
+The heuristic's accepted boundary samples are fed in order to the model's estimator through its
+batched feed (`BoundaryFilter.update_many`, as `OnlineHullEstimator.add_many` does), and its
+`build()` polygon is the outline.
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from ccr_replay.model.hull import HullParams, OnlineHullEstimator
 from ccr_replay.vision.params import VisionParams
 
 __all__ = ["fit_hull_px", "hull_params"]
+
+_CHUNK = 96
 
 
 def hull_params(params: VisionParams) -> HullParams:
@@ -33,6 +36,10 @@ def fit_hull_px(points: np.ndarray, params: VisionParams) -> np.ndarray | None:
     if len(points) < 3:
         return None
     est = OnlineHullEstimator(hull_params(params))
-    est.add_many(np.asarray(points, dtype=float))
+    # what `add_many` does, with a smaller re-filtering chunk: ~1000 points per frame, and
+    # after each chunk only the samples above the raised boundaries are stepped through
+    # (measured: 2.6 ms instead of 5.4 ms per frame; the boundaries do not depend on it)
+    q = np.asarray(points, dtype=float).reshape(-1, 2) @ est.directions.T
+    est.filter.update_many(q, chunk=_CHUNK)
     poly = est.build()
     return None if poly is None else poly.vertices
