@@ -47,7 +47,10 @@ class LabelParams:
             contact → flush [m]. 1 mm over a 7–19 cm face is a 0.3–0.8° tilt, 3–8× the θ_o
             noise; a commanded 7.2° pivot crosses it in its first 5–10 %.
         hand_contact_margin: a vertex (or palm endpoint) within this distance of the palm
-            line (or object) touches the palm [m].
+            line (or object) touches the palm [m]. The palm pose is proprioceptive (~0.1 mm)
+            but the object pose carries the extrinsics error of the camera (a /tf_static off
+            by 0.2° puts the object ~2 mm off at 0.55 m): 4 mm covers the 3 mm p95 budget
+            of the GT position plus MuJoCo's ~0.5 mm contact penetration.
         hand_flush_angle: palm and the face most opposite to n̂_h parallel within this and
             touching → flush [rad] (1°: 10× the relative-angle noise).
         palm_half_length: l, half the palm length [m] (DESIGN §2).
@@ -61,7 +64,7 @@ class LabelParams:
     h_ground: float | None = None
     ground_contact_margin: float = 0.002
     flush_margin: float = 0.001
-    hand_contact_margin: float = 0.002
+    hand_contact_margin: float = 0.004
     hand_flush_angle: float = 0.01745
     palm_half_length: float = PALM_HALF_LENGTH
     wall_left_x: float | None = None

@@ -27,7 +27,7 @@ from ccr_replay.groundtruth.detection import (
 from ccr_replay.groundtruth.labels import LabelParams, compute_labels
 from ccr_replay.groundtruth.planar_pose import TagPose, tag_pose_planar, tag_pose_pnp
 from ccr_replay.groundtruth.smoothing import SmootherParams, smooth_poses
-from ccr_replay.model import compose, interpolate_poses, invert, wrap_angle
+from ccr_replay.model import compose, interpolate_poses, invert
 
 __all__ = ["FrameResult", "GroundTruthParams", "GroundTruthResult", "GroundTruthStage"]
 
@@ -48,7 +48,11 @@ class GroundTruthParams:
             f = 620 px, 0.55 m); 1.5 mm is 15× that and still catches a corner off by 2 px.
         max_pnp_tilt: reject a PnP pose whose tag normal is further than this from z_P [rad].
         hand_max_gap: longest hand-pose interval interpolated over [s].
-        hand_velocity_dt: half-window of the hand velocity's central difference [s].
+        hand_velocity_dt: half-window of the local linear fit giving the hand velocity [s].
+            The hand pose is logged at 200 Hz with ~0.1 mm noise: a central difference over
+            ±20 ms is ±3.5 mm/s of noise, a least-squares slope over ±0.1 s (40 samples)
+            ~0.3 mm/s — below the 2 mm/s slip threshold — while still following the ~0.2 s
+            starts and stops of the primitives.
     """
 
     detector: DetectorParams = field(default_factory=DetectorParams)
@@ -59,7 +63,7 @@ class GroundTruthParams:
     max_fit_residual: float = 0.0015
     max_pnp_tilt: float = 0.35
     hand_max_gap: float = 0.05
-    hand_velocity_dt: float = 0.02
+    hand_velocity_dt: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -178,6 +182,10 @@ class GroundTruthStage:
                                             _NAN3, _NAN3))
         return self.update_detections(int(frame.index), float(frame.t), dets)
 
+    def update_no_image(self, index: int, t: float) -> FrameResult:
+        """Count a frame whose image could not be decoded (or that has no camera)."""
+        return self._record(FrameResult(int(index), float(t), "no_image", _NAN3, _NAN3))
+
     def update_detections(
         self, index: int, t: float, detections: list[TagDetection]
     ) -> FrameResult:
@@ -277,12 +285,26 @@ class GroundTruthStage:
         def at(q: np.ndarray) -> np.ndarray:
             return interpolate_poses(ht, hp, q, gap)
         pose = at(t)
-        dt = self.params.hand_velocity_dt
-        # central difference, one-sided at the ends of the hand trajectory
-        ta = np.clip(t - dt, ht[0], ht[-1])
-        tb = np.clip(t + dt, ht[0], ht[-1])
-        span = np.where(tb - ta > 0, tb - ta, np.nan)
-        a, b = at(ta), at(tb)
-        vel = np.column_stack([(b[:, 0] - a[:, 0]) / span, (b[:, 1] - a[:, 1]) / span,
-                               wrap_angle(b[:, 2] - a[:, 2]) / span])
+        vel = _local_slopes(ht, hp, t, self.params.hand_velocity_dt)
         return pose, vel
+
+
+def _local_slopes(ht: np.ndarray, hp: np.ndarray, t: np.ndarray, half: float) -> np.ndarray:
+    """Least-squares slope of (x, y, unwrapped θ) over [t − half, t + half] at each t."""
+    out = np.full((len(t), 3), np.nan)
+    th = np.unwrap(hp[:, 2])
+    lo = np.searchsorted(ht, t - half, side="left")
+    hi = np.searchsorted(ht, t + half, side="right")
+    for k in range(len(t)):
+        a, b = lo[k], hi[k]
+        if b - a < 3:
+            continue
+        tt = ht[a:b] - t[k]
+        tc = tt - tt.mean()
+        den = float(tc @ tc)
+        if den <= 0:
+            continue
+        out[k, 0] = tc @ hp[a:b, 0] / den
+        out[k, 1] = tc @ hp[a:b, 1] / den
+        out[k, 2] = tc @ th[a:b] / den
+    return out
