@@ -133,6 +133,56 @@ def pivot_configuration(polygon: ConvexPolygon, theta_h: float, s_hand: float,
                               np.array([*r_h, theta_h]), face, gv, np.zeros(2), valid)
 
 
+def _appd_rows_batch(polygon: ConvexPolygon, mass: float, theta_h: NDArray[np.float64],
+                     s_hand: NDArray[np.float64], params: FeasibilityParams):
+    """Vectorised `pivot_configuration` + `appd_constraints` for C cells: returns
+    (A (C, k, 3), b (C, k), valid (C,)) with the rows in `appd_constraints`' order. A test
+    checks it against the per-cell construction."""
+    face, gv = _default_contacts(polygon, params.hand_face, params.ground_vertex)
+    phi_c, d_c = float(polygon.phi[face]), float(polygon.d[face])
+    th_o = theta_h + np.pi / 2 - phi_c
+    co, so = np.cos(th_o), np.sin(th_o)
+    R = np.stack([np.stack([co, -so], -1), np.stack([so, co], -1)], -2)  # (C, 2, 2)
+    r_o = -np.einsum("cij,j->ci", R, polygon.vertices[gv])
+    t_h = np.stack([np.cos(theta_h), np.sin(theta_h)], -1)
+    n_h = np.stack([np.sin(theta_h), -np.cos(theta_h)], -1)
+    r_h = r_o + s_hand[:, None] * t_h - d_c * n_h
+    world_y = np.einsum("cj,nj->cn", R[:, 1, :], polygon.vertices) + r_o[:, 1:2]
+    valid = np.all(world_y >= -1e-9, axis=1)
+    ends = np.einsum("cij,nj->cni", R, np.stack(polygon.face(face))) + r_o[:, None, :]
+    u = np.einsum("cni,ci->cn", ends - r_h[:, None, :], t_h)
+    lo, hi = u.min(axis=1), u.max(axis=1)
+    alpha, beta = gravity_terms(polygon.vertices[gv], polygon.centroid, mass, params.gravity)
+    tau_g = alpha * co + beta * so
+    C = theta_h.size
+    zeros, ones = np.zeros(C), np.ones(C)
+    mu_h, mu_g, l = params.mu_hand, params.mu_ground, params.half_length
+    mg = mass * params.gravity
+
+    def force_row(direction: tuple[float, float]) -> NDArray[np.float64]:
+        dvec = np.asarray(direction)
+        return np.stack([n_h @ dvec, t_h @ dvec, zeros], -1)
+
+    cross = lambda a, b: a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]  # noqa: E731
+    rows = [
+        np.stack([-mu_h * ones, ones, zeros], -1),
+        np.stack([-mu_h * ones, -ones, zeros], -1),
+        force_row((1.0, mu_g)),
+        force_row((-1.0, mu_g)),
+        np.stack([-l * ones, zeros, ones], -1),
+        np.stack([-l * ones, zeros, -ones], -1),
+        np.stack([lo, zeros, ones], -1),
+        np.stack([-hi, zeros, -ones], -1),
+        np.stack([cross(r_h, n_h), cross(r_h, t_h), ones], -1),  # ground point at the origin
+    ]
+    bounds = [zeros, zeros, mu_g * mg * ones, mu_g * mg * ones, zeros, zeros, zeros, zeros,
+              -tau_g]
+    if params.max_normal_force > 0:
+        rows.append(np.stack([ones, zeros, zeros], -1))
+        bounds.append(params.max_normal_force * ones)
+    return np.stack(rows, 1), np.stack(bounds, 1), valid
+
+
 def appd_constraints(polygon: ConvexPolygon, mass: float, config: PivotConfiguration,
                      params: FeasibilityParams) -> WrenchConstraints:
     """The rows D.37–D.46 for one configuration (gravity acts at the area centroid)."""
@@ -151,6 +201,13 @@ def appd_constraints(polygon: ConvexPolygon, mass: float, config: PivotConfigura
     if params.max_normal_force > 0:
         groups.append(max_normal_force_row(params.max_normal_force))
     return WrenchConstraints.of(*groups)
+
+
+def _unit_rows_batch(A: NDArray[np.float64], b: NDArray[np.float64]
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    nrm = np.linalg.norm(A, axis=2)
+    nrm[nrm == 0] = 1.0
+    return A / nrm[..., None], b / nrm
 
 
 def _unit_rows(A: NDArray[np.float64], b: NDArray[np.float64]
@@ -327,33 +384,35 @@ def feasibility_map(polygon: ConvexPolygon, mass: float, params: FeasibilityPara
     ss = (np.linspace(params.s_min, params.s_max, params.n_s) if s is None
           else np.asarray(s, dtype=float))
     maps = {m: np.zeros((th.size, ss.size), dtype=bool) for m in motions}
-    valid = np.zeros((th.size, ss.size), dtype=bool)
-    cells: list[tuple[int, int]] = []
-    sets: list[WrenchConstraints] = []
+    TH, SS = np.meshgrid(th, ss, indexing="ij")
+    if solver == "vertices":
+        A, b, ok = _appd_rows_batch(polygon, mass, TH.ravel(), SS.ravel(), params)
+        valid = ok.reshape(TH.shape)
+        # row roles from the per-cell reference construction (same order)
+        ref = appd_constraints(polygon, mass, pivot_configuration(
+            polygon, float(th[0]), float(ss[0]), params.hand_face, params.ground_vertex), params)
+        idx = np.flatnonzero(ok)
+        for m in motions if idx.size else ():
+            if m != "static" and m not in ref.motions:
+                raise ModelError(f"motion '{m}' has no complementary constraint here")
+            is_eq = np.array([r.kind == "eq" or r.motion == m for r in ref.rows])
+            A_ub, b_ub = _unit_rows_batch(A[idx][:, ~is_eq], b[idx][:, ~is_eq])
+            A_eq, b_eq = _unit_rows_batch(A[idx][:, is_eq], b[idx][:, is_eq])
+            t = _batch_max_slack(A_ub, b_ub, A_eq, b_eq)
+            for n in np.flatnonzero(np.isnan(t)):  # rank-deficient cells: reference LP
+                t[n] = _max_slack_linprog(A_ub[n], b_ub[n], A_eq[n], b_eq[n])[0]
+            flat = np.zeros(TH.size, dtype=bool)
+            flat[idx] = t > params.tol
+            maps[m] = flat.reshape(TH.shape)
+        return FeasibilityMap(th, ss, params.mu_hand, params.mu_ground, maps, valid)
+    valid = np.zeros(TH.shape, dtype=bool)
     for i, t in enumerate(th):
         for j, sj in enumerate(ss):
             cfg = pivot_configuration(polygon, float(t), float(sj), params.hand_face,
                                       params.ground_vertex)
             valid[i, j] = cfg.valid
             if cfg.valid:
-                cells.append((i, j))
-                sets.append(appd_constraints(polygon, mass, cfg, params))
-    if not cells:
-        return FeasibilityMap(th, ss, params.mu_hand, params.mu_ground, maps, valid)
-    ii, jj = np.array(cells).T
-    if solver == "vertices":
-        A = np.stack([c.A for c in sets])
-        b = np.stack([c.b for c in sets])
-        for m in motions:
-            A_ub, b_ub, A_eq, b_eq = zip(*(_split(c, m) for c in sets), strict=True)
-            t = _batch_max_slack(np.stack(A_ub), np.stack(b_ub), np.stack(A_eq),
-                                 np.stack(b_eq))
-            for n in np.flatnonzero(np.isnan(t)):  # rank-deficient cells: reference LP
-                t[n] = _max_slack_linprog(A_ub[n], b_ub[n], A_eq[n], b_eq[n])[0]
-            maps[m][ii, jj] = t > params.tol
-        del A, b
-    else:
-        for n, c in enumerate(sets):
-            for m in motions:
-                maps[m][ii[n], jj[n]] = motion_feasible(c, m, params.tol, solver)[0]
+                rows = appd_constraints(polygon, mass, cfg, params)
+                for m in motions:
+                    maps[m][i, j] = motion_feasible(rows, m, params.tol, solver)[0]
     return FeasibilityMap(th, ss, params.mu_hand, params.mu_ground, maps, valid)

@@ -98,3 +98,24 @@ def test_impossible_geometry_is_marked_invalid():
     assert d["theta_deg"] == [-80.0, -40.0, 0.0, 40.0, 80.0]
     assert set(d) >= {"s_m", "static", "hand_slide_left", "hand_slide_right",
                       "object_slide_left", "object_slide_right", "fraction"}
+
+
+@pytest.mark.parametrize("name", ["appd_triangle", "pentagon", "rectangle"])
+def test_batch_rows_equal_per_cell_rows(name):
+    from ccr_replay.model.feasibility import _appd_rows_batch
+    from ccr_replay.shapes import load_shape
+
+    shape = load_shape(name)
+    params = FeasibilityParams(mu_hand=0.4, mu_ground=0.7, max_normal_force=25.0)
+    rng = np.random.default_rng(3)
+    th = rng.uniform(-1.0, 1.0, 12)
+    ss = rng.uniform(-0.04, 0.04, 12)
+    A, b, valid = _appd_rows_batch(shape.polygon, shape.mass, th, ss, params)
+    for k in range(th.size):
+        cfg = pivot_configuration(shape.polygon, th[k], ss[k])
+        ref = appd_constraints(shape.polygon, shape.mass, cfg, params)
+        assert valid[k] == cfg.valid
+        np.testing.assert_allclose(A[k], ref.A, atol=1e-12)
+        np.testing.assert_allclose(b[k], ref.b, atol=1e-12)
+    empty = feasibility_map(shape.polygon, shape.mass, params, theta=[3.0], s=[0.0])
+    assert not empty.valid.any() and not any(v.any() for v in empty.maps.values())
