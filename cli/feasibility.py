@@ -71,7 +71,8 @@ def _plot(maps: list[FeasibilityMap], shape_name: str, mass: float, out_dir: Pat
             if r == n_rows - 1:
                 ax.set_xlabel("s [cm]", fontsize=9)
             ax.text(0.03, 0.04, f"{100 * fm.fraction(motion):.0f}%", transform=ax.transAxes,
-                    fontsize=8, color="#8a1c1c")
+                    fontsize=8, color="#8a1c1c",
+                    bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
             ax.tick_params(labelsize=8)
     fig.suptitle(f"Quasi-static feasibility (App. D): {shape_name}, {mass:g} kg; "
                  "blue = feasible", fontsize=10)
