@@ -172,7 +172,8 @@ class CcrController:
         self.primitive = "hold"
         self._costs: tuple[str, ...] = ()
         self._cons: tuple[str, ...] = ()
-        self.failures = 0
+        self.failures = 0  #: QP steps with no solution at all (Δw = 0)
+        self.relaxed = 0  #: QP steps solved only after relaxing violated constraints
         self._solver: osqp.OSQP | None = None
 
     # Primitive --------------------------------------------------------------------------------
@@ -226,8 +227,9 @@ class CcrController:
 
     # One step ---------------------------------------------------------------------------------
 
-    def _rows(self, state: ControlState) -> list[tuple[NDArray[np.float64], float,
-                                                       tuple[float, float]]]:
+    def _rows(self, state: ControlState
+              ) -> list[tuple[str, NDArray[np.float64], float, tuple[float, float]]]:
+        """Constraint rows (key, a, b, (tr0, tr1)) of the current primitive, a·w ≤ b."""
         pr = self.params
         th = float(state.hand_pose[2])
         s, c = math.sin(th), math.cos(th)
@@ -239,21 +241,21 @@ class CcrController:
         ng = math.hypot(1.0, mu_g)
         for key in self._cons:
             if key == "hand_pos":
-                rows.append((np.array([-math.sin(phi), math.cos(phi), 0.0]),
+                rows.append((key, np.array([-math.sin(phi), math.cos(phi), 0.0]),
                              -pr.hand_friction_margin, pr.tr_hand_friction))
             elif key == "hand_neg":
-                rows.append((np.array([-math.sin(phi), -math.cos(phi), 0.0]),
+                rows.append((key, np.array([-math.sin(phi), -math.cos(phi), 0.0]),
                              -pr.hand_friction_margin, pr.tr_hand_friction))
             elif key == "torque":
                 a = pr.torque_ratio * self.l
-                rows.append((np.array([-a, 0.0, 1.0]), -pr.torque_margin, pr.tr_torque))
-                rows.append((np.array([-a, 0.0, -1.0]), -pr.torque_margin, pr.tr_torque))
+                rows.append((key, np.array([-a, 0.0, 1.0]), -pr.torque_margin, pr.tr_torque))
+                rows.append((key, np.array([-a, 0.0, -1.0]), -pr.torque_margin, pr.tr_torque))
             elif key == "normal_max":
-                rows.append((np.array([1.0, 0.0, 0.0]), pr.normal_max, pr.tr_normal_max))
+                rows.append((key, np.array([1.0, 0.0, 0.0]), pr.normal_max, pr.tr_normal_max))
             elif key == "normal_min":
-                rows.append((np.array([-1.0, 0.0, 0.0]), -pr.normal_min, pr.tr_normal_min))
+                rows.append((key, np.array([-1.0, 0.0, 0.0]), -pr.normal_min, pr.tr_normal_min))
             elif key == "ground_contact":
-                rows.append((R.T @ np.array([0.0, 1.0, 0.0]), 0.0, pr.tr_ground_contact))
+                rows.append((key, R.T @ np.array([0.0, 1.0, 0.0]), 0.0, pr.tr_ground_contact))
             elif key in ("ground_right", "ground_left", "wall_ground"):
                 sides = {"ground_right": (1.0,), "ground_left": (-1.0,)}.get(key)
                 if sides is None:  # wall support: keep only the side away from the wall
@@ -262,15 +264,15 @@ class CcrController:
                 for sd in sides:
                     a_p = np.array([sd, mu_g, 0.0]) / ng
                     b = mu_g * self.weight / ng - pr.ground_friction_margin
-                    rows.append((R.T @ a_p, b, pr.tr_ground_friction))
+                    rows.append((key, R.T @ a_p, b, pr.tr_ground_friction))
             elif key == "flush" and len(state.ground_vertices) >= 2:
                 pl, prt = state.ground_vertices[0], state.ground_vertices[-1]
                 xc = float(state.com[0])
                 vR = self._torque_row(state.hand_pose, prt)
                 vL = self._torque_row(state.hand_pose, pl)
-                rows.append((-vR, (prt[0] - xc) * self.weight - pr.flush_torque_margin,
+                rows.append((key, -vR, (prt[0] - xc) * self.weight - pr.flush_torque_margin,
                              pr.tr_flush))
-                rows.append((vL, (xc - pl[0]) * self.weight - pr.flush_torque_margin,
+                rows.append((key, vL, (xc - pl[0]) * self.weight - pr.flush_torque_margin,
                              pr.tr_flush))
             elif key == "radial":
                 p = self.pivot_point(state)
@@ -278,8 +280,8 @@ class CcrController:
                 dn = d / max(np.linalg.norm(d), 1e-9)
                 a_p = np.array([dn[0], dn[1], 0.0])
                 lo, hi = pr.radial_force
-                rows.append((R.T @ a_p, hi, pr.tr_normal_max))
-                rows.append((-(R.T @ a_p), -lo, pr.tr_normal_min))
+                rows.append((key, R.T @ a_p, hi, pr.tr_normal_max))
+                rows.append((key, -(R.T @ a_p), -lo, pr.tr_normal_min))
         return rows
 
     def step(self, t: float, state: ControlState) -> NDArray[np.float64]:
@@ -314,12 +316,32 @@ class CcrController:
         rows = self._rows(state)
         A = np.zeros((_MAX_ROWS, 3))
         u = np.full(_MAX_ROWS, np.inf)
-        for j, (a, b, (tr0, tr1)) in enumerate(rows[:_MAX_ROWS]):
+        for j, (_key, a, b, (tr0, tr1)) in enumerate(rows[:_MAX_ROWS]):
             slack = float(a @ w) - b
             gamma = tr0 if slack < 0 else tr1
             A[j] = a
             u[j] = -gamma * slack
         dw = self._solve(2.0 * H, 2.0 * q, A, u)
+        if dw is None:
+            # Several violated constraints can contradict each other (the reference controller
+            # then returns Δw = 0 and can stay stuck). Ask for a smaller share of each violated
+            # row's correction (down to "no violation grows"), then keep only the normal-force
+            # bounds.
+            self.relaxed += 1
+            for share in (0.5, 0.2, 0.0):
+                u_share = np.where(u < 0.0, share * np.minimum(u, 0.0), u)
+                dw = self._solve(2.0 * H, 2.0 * q, A, u_share)
+                if dw is not None:
+                    break
+            if dw is None:
+                keep = np.zeros(_MAX_ROWS, dtype=bool)
+                for j, r in enumerate(rows[:_MAX_ROWS]):
+                    keep[j] = r[0] in ("normal_max", "normal_min")
+                dw = self._solve(2.0 * H, 2.0 * q, A, np.where(keep, np.maximum(u, 0.0),
+                                                               np.inf))
+            if dw is None:
+                self.failures += 1
+                dw = np.zeros(3)
         return self.target_increment(dw, th)
 
     def target_increment(self, dw: NDArray[np.float64], theta_h: float) -> NDArray[np.float64]:
@@ -331,7 +353,7 @@ class CcrController:
         return np.clip(dx, -lim, lim)
 
     def _solve(self, P: NDArray[np.float64], q: NDArray[np.float64], A: NDArray[np.float64],
-               u: NDArray[np.float64]) -> NDArray[np.float64]:
+               u: NDArray[np.float64]) -> NDArray[np.float64] | None:
         # Fixed sparsity (dense 3×3 upper triangle, dense A) so that OSQP is set up once and
         # then only updated; rows not in use have u = +inf (1e20 for OSQP).
         Px = np.array([P[0, 0], P[0, 1], P[1, 1], P[0, 2], P[1, 2], P[2, 2]])
@@ -356,6 +378,5 @@ class CcrController:
         status = str(getattr(res.info, "status", ""))
         if res.x is None or "solved" not in status.lower() or "inaccurate" in status.lower() \
                 or not np.all(np.isfinite(res.x)):
-            self.failures += 1
-            return np.zeros(3)
+            return None
         return np.asarray(res.x, dtype=float)

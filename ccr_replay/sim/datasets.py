@@ -163,9 +163,14 @@ def log_size(path: str | Path) -> int:
 
 def _simulate(scenario: Any, out: Path, fmt: str, compression: str | None) -> None:
     """Run the simulator on a resolved scenario and write the log at `out`."""
-    from ccr_replay.sim import simulate  # the simulator engineer's entry point
+    import inspect
 
-    simulate(scenario, out, fmt=fmt, compression=compression)
+    from ccr_replay.sim.runner import simulate
+
+    kwargs: dict[str, Any] = {"fmt": fmt}
+    if compression is not None and "compression" in inspect.signature(simulate).parameters:
+        kwargs["compression"] = compression
+    simulate(scenario, out, **kwargs)
 
 
 def _resolve(spec: DatasetSpec, root: Path) -> Any:

@@ -431,10 +431,12 @@ def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRe
                                   spec.delta_s_ground, spec.delta_s_hand, spec.duration))
         seg_start_row = len(rec.rows)
 
-    def finish(k: int) -> None:
+    def finish(k: int, t_stop: float | None = None) -> None:
         t0, t1, idx, spec = sched[k]
         if spec is None:
             return
+        if t_stop is not None:
+            t1 = min(t1, t_stop)
         ns = sim.clock.start_ns + round(t1 * 1e9)
         w.write("/ccr/command", "ccr_msgs/msg/PrimitiveCommand", ns,
                 msgs.command_msg(ns, idx, spec.name, "stop", spec.delta_theta_o,
@@ -512,6 +514,6 @@ def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRe
             last_progress = t
             progress(t, t_end)
     # close the primitive running at the end (if the duration cut it, it is recorded too)
-    finish(seg)
+    finish(seg, t_stop=min(sim.t, t_end))
     if progress is not None:
         progress(min(sim.t, t_end), t_end)
