@@ -100,7 +100,7 @@ def se2_log(pose: ArrayLike) -> NDArray[np.float64]:
     th = np.asarray(wrap_angle(p[..., 2]), dtype=float)
     half = 0.5 * th
     # V⁻¹ = [[a, b], [-b, a]] with a = (θ/2) cot(θ/2), b = θ/2; a → 1 as θ → 0.
-    small = np.abs(th) < 1e-9
+    small = np.abs(th) < 1e-6  # (θ/2) cot(θ/2) = 1 − θ²/12 + O(θ⁴): exact to 1e-26 here
     a = np.where(small, 1.0 - th**2 / 12.0, half / np.tan(np.where(small, 1.0, half)))
     vx = a * p[..., 0] + half * p[..., 1]
     vy = -half * p[..., 0] + a * p[..., 1]
@@ -111,10 +111,11 @@ def se2_exp(xi: ArrayLike) -> NDArray[np.float64]:
     """Exponential of SE(2): the pose reached by following the twist (v_x, v_y, ω) for 1 s."""
     xi = _pose(xi, "twist")
     th = xi[..., 2]
-    small = np.abs(th) < 1e-9
+    # sin θ / θ and (1 − cos θ)/θ = 2 sin²(θ/2)/θ, both without cancellation near θ = 0
+    small = np.abs(th) < 1e-12
     ths = np.where(small, 1.0, th)
-    sa = np.where(small, 1.0 - th**2 / 6.0, np.sin(ths) / ths)
-    cb = np.where(small, th / 2.0, (1.0 - np.cos(ths)) / ths)
+    sa = np.sinc(th / np.pi)
+    cb = np.where(small, th / 2.0, 2.0 * np.sin(0.5 * ths) ** 2 / ths)
     x = sa * xi[..., 0] - cb * xi[..., 1]
     y = cb * xi[..., 0] + sa * xi[..., 1]
     return np.stack([x, y, np.asarray(wrap_angle(th))], axis=-1)

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ccr_replay.model import (
@@ -75,6 +75,7 @@ def test_interpolate_poses_gaps_and_range():
 
 @settings(max_examples=60, deadline=None)
 @given(poses, poses)
+@example((0.0, 0.0, 0.0), (0.0, 1.0, 5.78e-9))  # tiny angle: cancellation in 1 − cos θ
 def test_group_laws(a, b):
     ident = compose(a, invert(a))
     np.testing.assert_allclose(ident, [0, 0, 0], atol=1e-9)
