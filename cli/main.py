@@ -32,6 +32,8 @@ _COMMAND_MODULES = (
     "vision",
     "simulate",
     "friction",
+    "groundtruth",
+    "calibrate",
 )
 
 for _name in _COMMAND_MODULES:

@@ -321,3 +321,95 @@ def run_groundtruth(
         timings=timings,
     )
 
+
+
+@dataclass
+class CalibrationRun:
+    """Output of `run_calibration`: the fit, and the GT accuracy before / after (with oracle).
+
+    Attributes:
+        calibration: the `CalibrationResult`.
+        initial_extrinsics: the log's T_P←camera (e.g. /tf_static), None when absent.
+        accuracy_initial, accuracy_calibrated: `gt_accuracy` with each extrinsics (None
+            without an oracle or an object tag).
+    """
+
+    calibration: Any
+    initial_extrinsics: np.ndarray | None
+    accuracy_initial: dict[str, Any] | None
+    accuracy_calibrated: dict[str, Any] | None
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (residuals in px and mm; extrinsics as translation/quaternion)."""
+        from ccr_replay.groundtruth.calibration import rotation_to_quaternion
+
+        c = self.calibration
+        T = c.T_P_cam
+
+        def pick(acc: dict[str, Any] | None) -> dict[str, Any] | None:
+            if acc is None:
+                return None
+            return {k: acc.get(k) for k in ("position_error_mm", "angle_error_deg")}
+
+        return {
+            "frames": c.frames,
+            "corners": c.corners,
+            "inlier_corners": c.inlier_corners,
+            "corner_shift_quarter_turns": c.corner_shift,
+            "residual_px": c.residual_px,
+            "residual_mm": c.residual_mm,
+            "initial_residual_px": c.initial_residual_px,
+            "initial_residual_mm": c.initial_residual_mm,
+            "plane_to_camera": {"translation": [float(v) for v in T[:3, 3]],
+                                "rotation": list(rotation_to_quaternion(T[:3, :3]))},
+            "gt_error_initial": pick(self.accuracy_initial),
+            "gt_error_calibrated": pick(self.accuracy_calibrated),
+        }
+
+
+def run_calibration(
+    log: Any,
+    *,
+    params: GroundTruthParams | None = None,
+    calibration: Any = None,
+    cache: DetectionCache | None = None,
+    evaluate: bool = True,
+) -> CalibrationRun:
+    """Estimate T_P←camera from the palm tag against the logged hand poses (see `calibration`).
+
+    With `evaluate`, the object GT is also computed with the initial and the calibrated
+    extrinsics and compared with the oracle when the log has one (detections come from the
+    cache, so this costs no second detection pass).
+    """
+    from ccr_replay.groundtruth.calibration import CalibrationParams, calibrate_extrinsics
+
+    p = params or GroundTruthParams()
+    cp = calibration or CalibrationParams()
+    info = log.camera_info()
+    if info is None:
+        raise GroundTruthError(f"{getattr(log, 'path', 'log')}: no camera_info: the log has no "
+                               "camera to calibrate")
+    camera = CameraModel.from_camera_info(info)
+    T0 = log.camera_in_plane()
+    view = cache.for_log(log.path, p.detector) if cache is not None else None
+    try:
+        frames, _ = collect_detections(log.frames(), p.detector, view)
+    finally:
+        if view is not None:
+            view.flush()
+    dets = [(f.t, d) for f in frames for d in (f.detections or [])]
+    hp = log.hand_pose()
+    result = calibrate_extrinsics(dets, hp["t"].to_numpy(float),
+                                  hp[["x_h", "y_h", "theta_h"]].to_numpy(float), camera,
+                                  T0, cp)
+    acc0 = acc1 = None
+    if evaluate and log.oracle() is not None:
+        try:
+            if T0 is not None:
+                acc0 = run_groundtruth(log, params=p, cache=cache, T_P_cam=T0,
+                                       cross_check_every=0).accuracy
+            acc1 = run_groundtruth(log, params=p, cache=cache, T_P_cam=result.T_P_cam,
+                                   cross_check_every=0).accuracy
+        except GroundTruthError:
+            pass  # no object tag: the calibration itself is still valid
+    return CalibrationRun(result, T0, acc0, acc1)

@@ -41,7 +41,8 @@ class GroundTruthParams:
     Attributes:
         method: "planar" (ray–plane intersection + 2D rigid fit; default) or "pnp" (IPPE).
         tag_plane_z: z_P of the object's tagged front face [m] (the plane the object tag lies
-            in). Scene geometry: comes from the profile/scenario.
+            in). Default: our simulator's, half the 0.06 m object thickness plus the 0.8 mm
+            tag plate (ccr_replay/sim/scene.py); override it for other set-ups.
         max_fit_residual: reject a planar detection whose corners do not fit the tag layout
             within this RMS [m] (a tag partly hidden by the palm, a mis-decoded corner). The
             residual of a clean detection is ~0.1 mm (per-corner noise ≈ 0.1 px ≈ 0.09 mm at
@@ -59,7 +60,7 @@ class GroundTruthParams:
     smoother: SmootherParams = field(default_factory=SmootherParams)
     labels: LabelParams = field(default_factory=LabelParams)
     method: Literal["planar", "pnp"] = "planar"
-    tag_plane_z: float = 0.0
+    tag_plane_z: float = 0.0308
     max_fit_residual: float = 0.0015
     max_pnp_tilt: float = 0.35
     hand_max_gap: float = 0.05
