@@ -10,6 +10,7 @@ and a wall, and whether each contact sticks or may slide.
 - `sticking_coordinates` — the tangential coordinates that sticking keeps constant
   (2.68, 2.69, 2.71, 2.75, 2.76) [m or rad].
 - `velocity_constraints` — both as rows J q̇ = 0 on q̇ = (ẋ_o, ẏ_o, θ̇_o, ẋ_h, ẏ_h, θ̇_h).
+- `configuration_wrench_constraints` — the wrench rows that keep the configuration (Table 4.2).
 - `admissible_motions` — the motion directions of Table 4.1 for the configuration, each with
   the hand-pose displacement Δq (what the controller commands, eqs. 2.70, 2.72, 2.77, 2.79,
   2.80) and the object-pose rate that goes with it.
@@ -27,15 +28,30 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ccr_replay.model.errors import ModelError
-from ccr_replay.model.hand import hand_normal, hand_tangent
+from ccr_replay.model.hand import PALM_HALF_LENGTH, hand_normal, hand_tangent
 from ccr_replay.model.polygon import ConvexPolygon
 from ccr_replay.model.se2 import transform_points, wrap_angle
+from ccr_replay.model.wrench_constraints import (
+    GRAVITY,
+    WrenchConstraints,
+    basic_contact_rows,
+    face_interval_on_palm,
+    gravity_terms,
+    ground_flush_torque_rows,
+    ground_friction_rows,
+    ground_point_torque_row,
+    hand_friction_rows,
+    hand_point_contact_row,
+    hand_torque_rows,
+    max_normal_force_row,
+)
 
 __all__ = [
     "AdmissibleMotion",
     "ContactConfiguration",
     "SystemState",
     "admissible_motions",
+    "configuration_wrench_constraints",
     "constraint_residuals",
     "hand_flush_angle",
     "hand_relative_rotation",
@@ -333,3 +349,52 @@ def admissible_motions(cfg: ContactConfiguration, polygon: ConvexPolygon,
     if cfg.hand_geometry == "point":
         out.append(hand_relative_rotation(hp, vw[cfg.hand_vertex % polygon.n]))
     return out
+
+
+def configuration_wrench_constraints(
+    cfg: ContactConfiguration, polygon: ConvexPolygon, state: SystemState, mu_hand: float,
+    mu_ground: float, mass: float = 0.0, half_length: float = PALM_HALF_LENGTH,
+    max_normal_force: float | None = None, gravity: float = GRAVITY,
+) -> WrenchConstraints:
+    """The wrench rows (on w = (F_n, F_t, τ)) that keep the configuration ``cfg``
+    (Table 4.2): contact conditions, friction cones of the sticking contacts, torque cones.
+
+    - hand contact: F_n ≥ 0 (2.63); flush: palm and overhang torque cone (2.50–2.51);
+      point: τ = −x_cop F_n at the touching vertex (2.52); sticking: hand cone (2.42–2.43);
+    - ground contact: 2.64 (2.65 when ``mass`` = 0); sticking: ground cone (2.46–2.49);
+      point: torque balance about the vertex with gravity at the area centroid (2.62);
+      flush: τ_B ≤ 0 ≤ τ_A about the face ends (2.53, gravity included when ``mass`` > 0);
+    - walls add no rows here (the friction estimator handles wall contact, DESIGN §6).
+    """
+    hp = np.asarray(state.hand_pose, dtype=float)
+    op = np.asarray(state.object_pose, dtype=float)
+    vw = transform_points(op, polygon.vertices)
+    theta_h = float(hp[2])
+    groups: list = []
+    if cfg.hand_geometry != "none":
+        groups.append(basic_contact_rows(theta_h, mass, gravity=gravity)[0])
+        if cfg.hand_mode == "stick":
+            groups.append(hand_friction_rows(mu_hand))
+        if cfg.hand_geometry == "flush":
+            groups.append(hand_torque_rows(half_length, face_interval_on_palm(
+                polygon, op, hp, cfg.hand_face % polygon.n)))
+        else:
+            x_cop = float((vw[cfg.hand_vertex % polygon.n] - hp[:2]) @ hand_tangent(theta_h))
+            groups.append(hand_point_contact_row(x_cop))
+    g = _ground_vertices(cfg, polygon)
+    if g:
+        groups.append(basic_contact_rows(theta_h, mass, gravity=gravity)[1])
+        if cfg.ground_mode == "stick":
+            groups.append(ground_friction_rows(mu_ground, mass, theta_h, gravity=gravity))
+        com_world = transform_points(op, polygon.centroid[None, :])[0]
+        if len(g) == 1:
+            alpha, beta = gravity_terms(polygon.vertices[g[0]], polygon.centroid, mass, gravity)
+            tau_g = alpha * np.cos(op[2]) + beta * np.sin(op[2])
+            groups.append(ground_point_torque_row(hp, vw[g[0]], tau_g))
+        else:
+            a, b = vw[g[0]], vw[g[1]]
+            left, right = (a, b) if a[0] <= b[0] else (b, a)
+            groups.append(ground_flush_torque_rows(hp, left, right, mass, com_world, gravity))
+    if max_normal_force is not None:
+        groups.append(max_normal_force_row(max_normal_force))
+    return WrenchConstraints.of(*groups)

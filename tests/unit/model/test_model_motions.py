@@ -148,3 +148,51 @@ def test_wall_rotation_about_icr(theta_o):
     motions = admissible_motions(cfg, poly, state)
     assert [m.name for m in motions] == ["object_rotation_wall"]
     _check_first_order(cfg, poly, state, motions)
+
+
+def test_configuration_wrench_constraints_contain_app_d_rows():
+    from ccr_replay.model import (
+        FeasibilityParams,
+        appd_constraints,
+        configuration_wrench_constraints,
+    )
+
+    tri = load_shape("appd_triangle")
+    pc, state = _appd_state(tri.polygon, 0.25, 0.012)
+    cfg = ContactConfiguration(hand_face=pc.hand_face, ground_vertices=(pc.ground_vertex,))
+    rows = configuration_wrench_constraints(cfg, tri.polygon, state, 0.3, 0.3, tri.mass,
+                                            max_normal_force=30.0)
+    ref = appd_constraints(tri.polygon, tri.mass, pc, FeasibilityParams())
+    got = {r.label: r for r in rows}
+    for r in ref:
+        np.testing.assert_allclose(got[r.label].coeffs, r.coeffs, atol=1e-12, err_msg=r.label)
+        assert got[r.label].bound == pytest.approx(r.bound, abs=1e-12)
+    assert {"hand_contact", "ground_contact", "max_normal_force"} <= set(got)
+
+
+def test_configuration_wrench_constraints_box_on_ground():
+    """A 0.22 kg, 9 cm square resting flat, palm flush on top (θ_h = 0) at its centre."""
+    from ccr_replay.model import configuration_wrench_constraints
+
+    sq = load_shape("square")
+    state = SystemState((0.0, 0.045, 0.0), (0.0, 0.09, 0.0))
+    top = sq.polygon.face_most_opposite(hand_normal(0.0))
+    cfg = ContactConfiguration(hand_face=top, ground_geometry="flush", ground_vertices=(0, 1))
+    rows = configuration_wrench_constraints(cfg, sq.polygon, state, 0.5, 0.8, sq.mass)
+    assert rows.satisfied([5.0, 0.0, 0.0])  # press straight down: sticks everywhere
+    assert not rows.satisfied([5.0, 3.0, 0.0])  # F_t > μ_h F_n: hand slides
+    # 20 N pressing 6 cm right of the TCP (τ = −1.2 N·m), 1.5 cm beyond the box's right end:
+    # about that end the hand gives −0.3 N·m, gravity +0.045·0.22·9.81 = +0.097 N·m → tips
+    bad = {r.label for r, v in zip(rows, rows.residuals([20.0, 0.0, -1.2]), strict=True)
+           if v > 0}
+    assert bad == {"hand_flush_right", "hand_overhang_right", "ground_flush_right"}
+    # 5 N there (−0.075 N·m) does not overcome the weight: the box stays flush on the ground
+    bad5 = {r.label for r, v in zip(rows, rows.residuals([5.0, 0.0, -0.3]), strict=True)
+            if v > 0}
+    assert "ground_flush_right" not in bad5
+    # point contact: the COP equality sits at the touching vertex
+    cfg_pt = ContactConfiguration(hand_geometry="point", hand_vertex=2,
+                                  ground_geometry="flush", ground_vertices=(0, 1))
+    rows_pt = configuration_wrench_constraints(cfg_pt, sq.polygon, state, 0.5, 0.8, sq.mass)
+    eq = next(r for r in rows_pt if r.label == "hand_point_contact")
+    assert eq.coeffs[0] == pytest.approx(0.045, abs=1e-12)  # vertex 2 at x = +4.5 cm
