@@ -99,8 +99,8 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print fractions and grids as JSON."),
         n_theta: int = typer.Option(49, "--n-theta", help="Grid points in θ (−60°…60°)."),
         n_s: int = typer.Option(33, "--n-s", help="Grid points in s (−4…4 cm)."),
-        half_length: float = typer.Option(0.05, "--palm-half-length", help="l [m]."),
-        mass: float = typer.Option(None, "--mass", help="Object mass [kg] (default: shape's)."),
+        half_length: float = typer.Option(0.05, "--palm-half-length", help="Palm half-length, m."),
+        mass: float = typer.Option(None, "--mass", help="Mass in kg (default: shape's)."),
         no_plot: bool = typer.Option(False, "--no-plot", help="Do not write images."),
     ) -> None:
         """Which of {static, hand slides left/right, object slides left/right} is feasible
