@@ -76,27 +76,28 @@ class DatasetSpec:
     compression: str | None = None
 
 
-# JPEG quality of the fixtures: chosen so that each stays well under 10 MB (measured sizes in
-# datasets/manifest.toml); the full set keeps the scenario's own camera settings.
-_FIXTURE_CAMERA = {"jpeg_quality": 60}
+# JPEG quality and durations of the fixtures: chosen so that each stays under 10 MB and all under
+# 60 MB (measured: ~10 kB per frame at quality 60, SimState 0.8 kB at 200 Hz, ~0.5 MB/s in all;
+# sizes in datasets/manifest.toml). The full set keeps the scenarios' own camera settings.
+_FIXTURE_CAMERA = {"enabled": True, "jpeg_quality": 55}
 
 #: The committed fixtures. Every §5.1 format once (triangle_mixed_short.mcap is `make demo`'s
 #: log), plus each §5.2 wall trial.
 FIXTURES: tuple[DatasetSpec, ...] = (
     DatasetSpec("fixtures/triangle_mixed_short.mcap", "mcap",
-                "scenarios/triangle_mixed.toml", 7, 15.0, _FIXTURE_CAMERA, "zstd"),
+                "scenarios/triangle_mixed.toml", 11, 15.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/agnostic_01_triangle_short.bag", "bag",
-                "scenarios/agnostic_01_triangle.toml", 101, 15.0, _FIXTURE_CAMERA, "lz4"),
+                "scenarios/agnostic_01_triangle.toml", 101, 13.0, _FIXTURE_CAMERA, "lz4"),
     DatasetSpec("fixtures/agnostic_05_rectangle_short", "rosbag2-sqlite3",
-                "scenarios/agnostic_05_rectangle.toml", 105, 15.0, _FIXTURE_CAMERA, "zstd-file"),
+                "scenarios/agnostic_05_rectangle.toml", 105, 13.0, _FIXTURE_CAMERA, "zstd-file"),
     DatasetSpec("fixtures/agnostic_08_pentagon_short", "rosbag2-mcap",
-                "scenarios/agnostic_08_pentagon.toml", 108, 15.0, _FIXTURE_CAMERA, "zstd"),
+                "scenarios/agnostic_08_pentagon.toml", 108, 13.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/wall_a_rectangle_corner_short.mcap", "mcap",
-                "scenarios/wall_a_rectangle_corner.toml", 201, 15.0, _FIXTURE_CAMERA, "zstd"),
+                "scenarios/wall_a_rectangle_corner.toml", 201, 13.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/wall_b_triangle_corner_short.mcap", "mcap",
-                "scenarios/wall_b_triangle_corner.toml", 202, 15.0, _FIXTURE_CAMERA, "zstd"),
+                "scenarios/wall_b_triangle_corner.toml", 202, 13.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/wall_c_rectangle_flush_short.mcap", "mcap",
-                "scenarios/wall_c_rectangle_flush.toml", 203, 15.0, _FIXTURE_CAMERA, "zstd"),
+                "scenarios/wall_c_rectangle_flush.toml", 203, 13.0, _FIXTURE_CAMERA, "zstd"),
 )
 
 #: Scenario files that belong to the full thesis set (DESIGN §4 "Thesis experiments to mirror").
@@ -228,12 +229,14 @@ def generate_fixtures(
 ) -> Path:
     """Regenerate the fixtures and rewrite `manifest.toml`; returns the manifest path."""
     root = datasets_dir() if root is None else Path(root)
+    manifest = root / "manifest.toml"
     for spec in specs:
         if progress is not None:
             progress(f"generating {spec.file} ({spec.format}, {spec.duration_s} s)")
         generate(spec, root)
-    manifest = root / "manifest.toml"
-    write_manifest(_merge_manifest(manifest, specs, root), manifest)
+        # the manifest is brought up to date after every log, so a failure later on leaves it
+        # consistent with the files on disk
+        write_manifest(_merge_manifest(manifest, [spec], root), manifest)
     return manifest
 
 
