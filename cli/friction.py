@@ -72,8 +72,6 @@ def _write_outputs(out: Path, result: dict[str, Any], run: Any, oracle: Any) -> 
         pts = np.column_stack([fed["f_x"], fed["f_y"]])
         if run.params.ground.mirror:
             pts = np.vstack([pts, pts * [-1.0, 1.0]])
-        if run.params.ground.include_origin:
-            pts = np.vstack([pts, [[0.0, 0.0]]])
         fig = hull_steps_figure(pts, run.stages, title="App. A steps on the ground-cone forces")
         fig.savefig(tmp / "hull_steps.png", dpi=100)
         old = None

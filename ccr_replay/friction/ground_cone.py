@@ -1,7 +1,13 @@
 """Ground (object–ground) friction cone from the hull of hand forces, thesis §3.1 and DESIGN §6.
 
 Points are the hand force on the object in the plane frame P, (F_x, F_y) [N], plus the mirrored
-point (−F_x, F_y) (symmetric friction) and the origin. For a flat ground the true region is
+point (−F_x, F_y) (symmetric friction), and the origin. The App. A estimator runs on the
+measured (and mirrored) points; the origin is added to its polygon afterwards, exactly (convex
+hull of the estimate's vertices and the origin). Feeding the origin to the filters instead
+(or flooring the support values at 0) makes the apex an exact, single-vertex corner, which the
+star step and the inverse-curvature selection are not designed for: the apex gets cut or its
+two long edges are not local maxima of γ, and the estimate fails. For a flat ground the true
+region is
 |F_x| ≤ μ_g (m g − F_y) (eqs. 2.46–2.47): apex up at F_y = m g, outward normals (±1, μ_g). The
 App. A hull of the points is a conservative (inner) approximation of it.
 
@@ -27,7 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ccr_replay.friction.params import GroundConeParams
-from ccr_replay.model.hull import HullStages, OnlineHullEstimator
+from ccr_replay.model.hull import (
+    HullStages,
+    OnlineHullEstimator,
+    exact_hull,
+    polygon_halfplanes,
+)
 
 __all__ = ["GroundCone", "GroundConeEstimator", "prior_ground_rows", "split_ground_rows"]
 
@@ -139,8 +150,9 @@ class GroundConeEstimator:
         return False
 
     def stages(self) -> HullStages:
-        """The App. A intermediates of a rebuild on the current state (for figures)."""
-        return self.hull.build_stages(0.0 if self.params.include_origin else None)
+        """The App. A intermediates of a rebuild on the current state (for figures); the
+        origin is not part of them (it is added to the estimate afterwards)."""
+        return self.hull.build_stages()
 
     def rebuild(self) -> GroundCone:
         """Rebuild the polygon now (normally automatic every `rebuild_every` samples)."""
@@ -148,6 +160,12 @@ class GroundConeEstimator:
         if est is None:
             # keep the previous polygon: a rebuild that fails must not widen the cone
             return self.cone
-        split = split_ground_rows(est.normals, est.offsets, self.params.liftoff_half_width)
-        self.cone = _cone_from(est.vertices, split, self.params.mu_prior, self.n_samples)
+        vertices, normals, offsets = est.vertices, est.normals, est.offsets
+        if self.params.include_origin and np.any(offsets < 0.0):
+            # the origin is outside the estimate: take the hull of both
+            vertices = exact_hull(np.vstack([vertices, [[0.0, 0.0]]]))
+            ang, offsets = polygon_halfplanes(vertices)
+            normals = np.column_stack([np.cos(ang), np.sin(ang)])
+        split = split_ground_rows(normals, offsets, self.params.liftoff_half_width)
+        self.cone = _cone_from(vertices, split, self.params.mu_prior, self.n_samples)
         return self.cone

@@ -54,7 +54,8 @@ class GroundConeParams:
     hull: the App. A estimator settings (64 directions, α = 0.05, Δ_max ratio 100, warm-up 29,
         curvature threshold 0).
     mirror: also feed (−F_x, F_y) (symmetric ground friction).
-    include_origin: add the origin to the point set (the support values are floored at 0).
+    include_origin: add the origin to the point set (to the App. A polygon, exactly: the hull of
+        its vertices and the origin — see `ccr_replay.friction.ground_cone`).
     rebuild_every: rebuild the polygon every this many fed wrench samples [-].
     liftoff_half_width: an edge whose outward normal is within this of 90° is the lift-off
         (ground contact) bound [rad] (10°).

@@ -280,14 +280,17 @@ def _wrap_2pi(a: NDArray[np.float64] | float) -> NDArray[np.float64]:
 
 
 def halfplane_intersection(
-    angles: ArrayLike, offsets: ArrayLike, rel_tol: float = 1e-9
+    angles: ArrayLike, offsets: ArrayLike, rel_tol: float = 1e-9, keep_touching: bool = False
 ) -> HullEstimate | None:
     """Intersect the half-planes (cos θ, sin θ)·p ≤ b by a linear walk over sorted angles.
 
     The angles need not be sorted (they are sorted once, O(k log k)); the walk itself is the
-    linear-time deque sweep. Lines that only touch the region at a vertex are dropped, as are
-    parallel duplicates (the tighter one is kept). Returns None when the intersection is empty,
-    unbounded (a gap of π or more between consecutive kept normals) or degenerate (zero area).
+    linear-time deque sweep. Parallel duplicates are dropped (the tighter one is kept). Lines
+    that only touch the region at a vertex are dropped too, unless `keep_touching`: then they
+    stay as zero-length edges, so that a corner that many supporting lines pass through (e.g.
+    the origin added to the ground-cone points) keeps one vertex per line — the "cluster" the
+    star step relies on. Returns None when the intersection is empty, unbounded (a gap of π or
+    more between consecutive kept normals) or degenerate (zero area).
     """
     th = _wrap_2pi(np.asarray(angles, dtype=float))
     b = np.asarray(offsets, dtype=float)
@@ -321,9 +324,11 @@ def halfplane_intersection(
             return None
         return ((bl[i] * ny[j] - bl[j] * ny[i]) / det, (nx[i] * bl[j] - nx[j] * bl[i]) / det)
 
+    # p violates (or, unless keep_touching, lies on) line i: the previous boundary is redundant
+    margin = tol if keep_touching else -tol
+
     def outside(i: int, p) -> bool:
-        # p violates (or lies on) line i: line i makes the previous boundary redundant
-        return nx[i] * p[0] + ny[i] * p[1] >= bl[i] - tol
+        return nx[i] * p[0] + ny[i] * p[1] > bl[i] + margin
 
     dq: list[int] = []
     pts: list[tuple[float, float]] = []  # pts[k] = meet(dq[k], dq[k+1])
@@ -493,7 +498,7 @@ def build_from_offsets(
 ) -> HullStages:
     """The App. A polygon steps on given supporting lines (cos θ_j, sin θ_j)·p ≤ b_j."""
     empty = np.zeros(0, dtype=np.int64)
-    internal = halfplane_intersection(angles, offsets)
+    internal = halfplane_intersection(angles, offsets, keep_touching=True)
     if internal is None:
         return HullStages(angles, offsets, None, None, np.zeros(0), empty, None)
     star = None
@@ -501,8 +506,10 @@ def build_from_offsets(
     if internal.n_edges >= 5:
         v = internal.vertices
         chord = np.roll(v, -2, axis=0) - v  # V_i → V_{i+2}
-        ang = _wrap_2pi(np.arctan2(-chord[:, 0], chord[:, 1]))
-        off = np.cos(ang) * v[:, 0] + np.sin(ang) * v[:, 1]
+        length = np.hypot(chord[:, 0], chord[:, 1])
+        ok = length > 1e-9 * max(1.0, float(np.max(np.abs(v))))  # coincident ends: no line
+        ang = _wrap_2pi(np.arctan2(-chord[ok, 0], chord[ok, 1]))
+        off = np.cos(ang) * v[ok, 0] + np.sin(ang) * v[ok, 1]
         star = halfplane_intersection(ang, off)
         if star is not None:
             base = star
