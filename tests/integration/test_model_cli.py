@@ -33,15 +33,38 @@ def _inproc(monkeypatch, capsys, *args):
 def test_feasibility_json_and_images_console_script(tmp_path):
     out = tmp_path / "maps"
     r = subprocess.run(
-        [EXE, "feasibility", "--shape", "appd_triangle", "--mu-hand", "0.1", "--mu-ground",
-         "0.5", "--n-theta", "7", "--n-s", "5", "--out", str(out), "--json"],
-        capture_output=True, text=True, timeout=300)
+        [
+            EXE,
+            "feasibility",
+            "--shape",
+            "appd_triangle",
+            "--mu-hand",
+            "0.1",
+            "--mu-ground",
+            "0.5",
+            "--n-theta",
+            "7",
+            "--n-s",
+            "5",
+            "--out",
+            str(out),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     np.testing.assert_allclose(data["theta_deg"], [-60, -40, -20, 0, 20, 40, 60])
     np.testing.assert_allclose(data["s_m"], [-0.04, -0.02, 0, 0.02, 0.04])
-    for motion in ("static", "hand_slide_left", "hand_slide_right", "object_slide_left",
-                   "object_slide_right"):
+    for motion in (
+        "static",
+        "hand_slide_left",
+        "hand_slide_right",
+        "object_slide_left",
+        "object_slide_right",
+    ):
         grid = np.array(data[motion], dtype=bool)
         assert grid.shape == (7, 5)
         assert data["fraction"][motion] == grid.mean()
@@ -56,12 +79,16 @@ def test_feasibility_json_and_images_console_script(tmp_path):
 
 
 def test_default_pairs_json(monkeypatch, capsys):
-    code, out, _ = _inproc(monkeypatch, capsys, "feasibility", "--n-theta", "5", "--n-s", "3",
-                           "--no-plot", "--json")
+    code, out, _ = _inproc(
+        monkeypatch, capsys, "feasibility", "--n-theta", "5", "--n-s", "3", "--no-plot", "--json"
+    )
     assert code == 0
     data = json.loads(out)
-    assert [(m["mu_hand"], m["mu_ground"]) for m in data["maps"]] == [(0.1, 0.5), (0.3, 0.3),
-                                                                      (0.5, 0.1)]
+    assert [(m["mu_hand"], m["mu_ground"]) for m in data["maps"]] == [
+        (0.1, 0.5),
+        (0.3, 0.3),
+        (0.5, 0.1),
+    ]
     assert data["shape"] == "appd_triangle" and data["mass_kg"] == 0.22
 
 
@@ -80,10 +107,17 @@ def test_bad_options_one_line_exit_2(monkeypatch, capsys, args, needle):
 
 def test_bad_shape_file_and_listing(monkeypatch, capsys, tmp_path):
     bad = tmp_path / "concave.json"
-    bad.write_text(json.dumps({
-        "name": "concave", "vertices": [[0, 0], [0.1, 0], [0.05, 0.02], [0.1, 0.1], [0, 0.1]],
-        "mass": 0.3, "tag": {"id": 1, "size": 0.02, "pose": [0.05, 0.05, 0]},
-        "face_colour_rgb": [200, 40, 40]}))
+    bad.write_text(
+        json.dumps(
+            {
+                "name": "concave",
+                "vertices": [[0, 0], [0.1, 0], [0.05, 0.02], [0.1, 0.1], [0, 0.1]],
+                "mass": 0.3,
+                "tag": {"id": 1, "size": 0.02, "pose": [0.05, 0.05, 0]},
+                "face_colour_rgb": [200, 40, 40],
+            }
+        )
+    )
     code, _, err = _inproc(monkeypatch, capsys, "shapes", str(bad))
     assert code == 2 and str(bad) in err and "not convex" in err and "Traceback" not in err
     code, out, _ = _inproc(monkeypatch, capsys, "shapes", "--json")

@@ -51,8 +51,9 @@ def test_witness_satisfies_the_complementary_equality():
     assert f_t == pytest.approx(0.1 * f_n, rel=1e-7, abs=1e-9)  # on the cone boundary
     res = {r.label: r.value(w) for r in rows}
     assert abs(res["ground_torque_balance"]) < 1e-7
-    assert all(v < 0 for k, v in res.items()
-               if k not in ("ground_torque_balance", "hand_stick_right"))
+    assert all(
+        v < 0 for k, v in res.items() if k not in ("ground_torque_balance", "hand_stick_right")
+    )
     with pytest.raises(ModelError, match="no complementary constraint"):
         motion_feasible(rows, "ground_pivot_left")
 
@@ -68,9 +69,10 @@ def test_vertex_solver_agrees_with_linprog():
 
 
 def test_trends_and_mirror_symmetry_of_the_maps():
-    maps = [feasibility_map(TRI, MASS, FeasibilityParams(mu_hand=mh, mu_ground=mg,
-                                                         n_theta=13, n_s=9))
-            for mh, mg in APPD_MU_PAIRS]  # μ_h rises 0.1 → 0.5 while μ_g falls 0.5 → 0.1
+    maps = [
+        feasibility_map(TRI, MASS, FeasibilityParams(mu_hand=mh, mu_ground=mg, n_theta=13, n_s=9))
+        for mh, mg in APPD_MU_PAIRS
+    ]  # μ_h rises 0.1 → 0.5 while μ_g falls 0.5 → 0.1
     static = [m.fraction("static") for m in maps]
     hand = [m.fraction("hand_slide_left") + m.fraction("hand_slide_right") for m in maps]
     obj = [m.fraction("object_slide_left") + m.fraction("object_slide_right") for m in maps]
@@ -80,24 +82,34 @@ def test_trends_and_mirror_symmetry_of_the_maps():
     # The triangle is symmetric: (θ, s) → (−θ, −s) mirrors left and right motions.
     for fm in maps:
         np.testing.assert_array_equal(fm.maps["static"], fm.maps["static"][::-1, ::-1])
-        np.testing.assert_array_equal(fm.maps["hand_slide_left"],
-                                      fm.maps["hand_slide_right"][::-1, ::-1])
-        np.testing.assert_array_equal(fm.maps["object_slide_left"],
-                                      fm.maps["object_slide_right"][::-1, ::-1])
+        np.testing.assert_array_equal(
+            fm.maps["hand_slide_left"], fm.maps["hand_slide_right"][::-1, ::-1]
+        )
+        np.testing.assert_array_equal(
+            fm.maps["object_slide_left"], fm.maps["object_slide_right"][::-1, ::-1]
+        )
 
 
 def test_impossible_geometry_is_marked_invalid():
     sq = regular_polygon(4, 0.1)
-    fm = feasibility_map(sq, 0.2, FeasibilityParams(theta_min_deg=-80, theta_max_deg=80,
-                                                   n_theta=5, n_s=3))
+    fm = feasibility_map(
+        sq, 0.2, FeasibilityParams(theta_min_deg=-80, theta_max_deg=80, n_theta=5, n_s=3)
+    )
     # palm on face 0, pivot on vertex 2, which sits at the bottom-left corner at θ = 0 with
     # vertex 3 beside it on the ground: turning CW (θ < 0) pushes vertex 3 below the ground
     np.testing.assert_array_equal(fm.valid[:, 0], [False, False, True, True, True])
     assert not any(fm.maps[m][:2].any() for m in fm.maps)
     d = fm.to_dict()
     assert d["theta_deg"] == [-80.0, -40.0, 0.0, 40.0, 80.0]
-    assert set(d) >= {"s_m", "static", "hand_slide_left", "hand_slide_right",
-                      "object_slide_left", "object_slide_right", "fraction"}
+    assert set(d) >= {
+        "s_m",
+        "static",
+        "hand_slide_left",
+        "hand_slide_right",
+        "object_slide_left",
+        "object_slide_right",
+        "fraction",
+    }
 
 
 @pytest.mark.parametrize("name", ["appd_triangle", "pentagon", "rectangle"])

@@ -34,8 +34,7 @@ def test_wrench_components_hand_values():
     # palm facing down pressing with 5 N and pushing 2 N to the right
     np.testing.assert_allclose(world_to_hand_wrench([2, -5, 0.1], 0.0), [5, 2, 0.1], atol=TOL)
     # palm facing +x (θ_h = π/2): pressing along +x is F_n
-    np.testing.assert_allclose(world_to_hand_wrench([3, 1, 0], math.pi / 2), [3, 1, 0],
-                               atol=TOL)
+    np.testing.assert_allclose(world_to_hand_wrench([3, 1, 0], math.pi / 2), [3, 1, 0], atol=TOL)
 
 
 def test_palm_cop_of_a_point_force():
@@ -43,8 +42,7 @@ def test_palm_cop_of_a_point_force():
     tau = float(cross2([0.03, 0.0], [1.0, -10.0]))
     assert tau == pytest.approx(-0.3, abs=TOL)
     assert palm_cop(10.0, tau) == pytest.approx(0.03, abs=TOL)
-    np.testing.assert_allclose(palm_cop_point((0.5, 0.2, 0.0), 10.0, tau), [0.53, 0.2],
-                               atol=TOL)
+    np.testing.assert_allclose(palm_cop_point((0.5, 0.2, 0.0), 10.0, tau), [0.53, 0.2], atol=TOL)
     assert math.isnan(palm_cop(0.0, 0.1)) and math.isnan(palm_cop(1.0, 0.1, min_normal=2.0))
     lo, hi = palm_endpoints((0, 0, math.pi / 2))
     np.testing.assert_allclose([lo, hi], [[0, -0.05], [0, 0.05]], atol=TOL)
@@ -72,15 +70,21 @@ def test_torque_transport_consistency(tau, force, a, b, c, theta):
     assert direct == pytest.approx(via_b, abs=1e-9)
     # hand ↔ world components are inverse and keep the torque
     w = np.array([force[0], force[1], tau])
-    np.testing.assert_allclose(hand_to_world_wrench(world_to_hand_wrench(w, theta), theta), w,
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        hand_to_world_wrench(world_to_hand_wrench(w, theta), theta), w, atol=1e-9
+    )
 
 
 @settings(max_examples=80, deadline=None)
 @given(
-    st.floats(-math.pi, math.pi), st.floats(-0.04, 0.04), st.floats(0.03, 0.12),
-    st.lists(st.tuples(st.floats(0, 1), st.floats(0.0, 20.0), st.floats(-0.5, 0.5)),
-             min_size=1, max_size=8),
+    st.floats(-math.pi, math.pi),
+    st.floats(-0.04, 0.04),
+    st.floats(0.03, 0.12),
+    st.lists(
+        st.tuples(st.floats(0, 1), st.floats(0.0, 20.0), st.floats(-0.5, 0.5)),
+        min_size=1,
+        max_size=8,
+    ),
 )
 def test_cop_inside_flush_contact_segment(theta_h, face_centre, face_half, loads):
     """Flush contact: any distribution of pushing forces (normal ≥ 0, friction within the

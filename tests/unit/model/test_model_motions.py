@@ -68,16 +68,24 @@ def _check_first_order(cfg, poly, state, motions):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.sampled_from(["appd_triangle", "square", "pentagon", "rectangle"]),
-       st.floats(-0.6, 0.6), st.floats(-0.03, 0.03), st.booleans(), st.booleans())
+@given(
+    st.sampled_from(["appd_triangle", "square", "pentagon", "rectangle"]),
+    st.floats(-0.6, 0.6),
+    st.floats(-0.03, 0.03),
+    st.booleans(),
+    st.booleans(),
+)
 def test_pivot_configurations_first_order(name, theta, s, ground_slides, hand_slides):
     poly = load_shape(name).polygon
     pc, state = _appd_state(poly, theta, s)
     cfg = ContactConfiguration(
-        hand_geometry="flush", hand_face=pc.hand_face,
+        hand_geometry="flush",
+        hand_face=pc.hand_face,
         hand_mode="slide" if hand_slides else "stick",
-        ground_geometry="point", ground_vertices=(pc.ground_vertex,),
-        ground_mode="slide" if ground_slides else "stick")
+        ground_geometry="point",
+        ground_vertices=(pc.ground_vertex,),
+        ground_mode="slide" if ground_slides else "stick",
+    )
     res = constraint_residuals(cfg, poly, state)
     assert max(abs(v) for v in res.values()) < 1e-12  # the state satisfies the configuration
     motions = admissible_motions(cfg, poly, state)
@@ -93,10 +101,17 @@ def test_non_admissible_direction_breaks_a_constraint_to_first_order():
     pc, state = _appd_state(poly, 0.2, 0.01)
     cfg = ContactConfiguration(hand_face=pc.hand_face, ground_vertices=(pc.ground_vertex,))
     # hand sliding while the configuration says "stick": the hand-stick coordinate changes by ε
-    slide = next(m for m in admissible_motions(
-        ContactConfiguration(hand_face=pc.hand_face, hand_mode="slide",
-                             ground_vertices=(pc.ground_vertex,)), poly, state)
-             if m.name == "hand_translate_right")
+    slide = next(
+        m
+        for m in admissible_motions(
+            ContactConfiguration(
+                hand_face=pc.hand_face, hand_mode="slide", ground_vertices=(pc.ground_vertex,)
+            ),
+            poly,
+            state,
+        )
+        if m.name == "hand_translate_right"
+    )
     _, stick = _changes(cfg, poly, state, slide, 1e-4)
     assert stick == pytest.approx(1e-4, rel=1e-6)
 
@@ -115,14 +130,23 @@ def test_hand_point_contact_and_flush_ground(theta_h, c):
         return
     r_h = v_top - c * t_h
     state = SystemState(state0.object_pose, (r_h[0], r_h[1], theta_h))
-    cfg = ContactConfiguration(hand_geometry="point", hand_vertex=top, hand_mode="slide",
-                               ground_geometry="flush", ground_vertices=(0, 1),
-                               ground_mode="slide")
+    cfg = ContactConfiguration(
+        hand_geometry="point",
+        hand_vertex=top,
+        hand_mode="slide",
+        ground_geometry="flush",
+        ground_vertices=(0, 1),
+        ground_mode="slide",
+    )
     assert max(abs(v) for v in constraint_residuals(cfg, poly, state).values()) < 1e-12
     motions = admissible_motions(cfg, poly, state)
-    assert {m.name for m in motions} == {"object_translate_left", "object_translate_right",
-                                         "hand_translate_left", "hand_translate_right",
-                                         "hand_relative_rotation"}
+    assert {m.name for m in motions} == {
+        "object_translate_left",
+        "object_translate_right",
+        "hand_translate_left",
+        "hand_translate_right",
+        "hand_relative_rotation",
+    }
     _check_first_order(cfg, poly, state, motions)
 
 
@@ -142,8 +166,14 @@ def test_wall_rotation_about_icr(theta_o):
     a, b = poly.world_vertices((r_o[0], r_o[1], theta_o))[[face, (face + 1) % poly.n]]
     r_h = 0.5 * (a + b)
     state = SystemState((r_o[0], r_o[1], theta_o), (r_h[0], r_h[1], theta_h), 0.0, wall_x)
-    cfg = ContactConfiguration(hand_face=face, ground_vertices=(g,), ground_mode="slide",
-                               wall="right", wall_vertex=w, wall_mode="slide")
+    cfg = ContactConfiguration(
+        hand_face=face,
+        ground_vertices=(g,),
+        ground_mode="slide",
+        wall="right",
+        wall_vertex=w,
+        wall_mode="slide",
+    )
     assert max(abs(v) for v in constraint_residuals(cfg, poly, state).values()) < 1e-12
     motions = admissible_motions(cfg, poly, state)
     assert [m.name for m in motions] == ["object_rotation_wall"]
@@ -160,8 +190,9 @@ def test_configuration_wrench_constraints_contain_app_d_rows():
     tri = load_shape("appd_triangle")
     pc, state = _appd_state(tri.polygon, 0.25, 0.012)
     cfg = ContactConfiguration(hand_face=pc.hand_face, ground_vertices=(pc.ground_vertex,))
-    rows = configuration_wrench_constraints(cfg, tri.polygon, state, 0.3, 0.3, tri.mass,
-                                            max_normal_force=30.0)
+    rows = configuration_wrench_constraints(
+        cfg, tri.polygon, state, 0.3, 0.3, tri.mass, max_normal_force=30.0
+    )
     ref = appd_constraints(tri.polygon, tri.mass, pc, FeasibilityParams())
     got = {r.label: r for r in rows}
     for r in ref:
@@ -183,16 +214,15 @@ def test_configuration_wrench_constraints_box_on_ground():
     assert not rows.satisfied([5.0, 3.0, 0.0])  # F_t > μ_h F_n: hand slides
     # 20 N pressing 6 cm right of the TCP (τ = −1.2 N·m), 1.5 cm beyond the box's right end:
     # about that end the hand gives −0.3 N·m, gravity +0.045·0.22·9.81 = +0.097 N·m → tips
-    bad = {r.label for r, v in zip(rows, rows.residuals([20.0, 0.0, -1.2]), strict=True)
-           if v > 0}
+    bad = {r.label for r, v in zip(rows, rows.residuals([20.0, 0.0, -1.2]), strict=True) if v > 0}
     assert bad == {"hand_flush_right", "hand_overhang_right", "ground_flush_right"}
     # 5 N there (−0.075 N·m) does not overcome the weight: the box stays flush on the ground
-    bad5 = {r.label for r, v in zip(rows, rows.residuals([5.0, 0.0, -0.3]), strict=True)
-            if v > 0}
+    bad5 = {r.label for r, v in zip(rows, rows.residuals([5.0, 0.0, -0.3]), strict=True) if v > 0}
     assert "ground_flush_right" not in bad5
     # point contact: the COP equality sits at the touching vertex
-    cfg_pt = ContactConfiguration(hand_geometry="point", hand_vertex=2,
-                                  ground_geometry="flush", ground_vertices=(0, 1))
+    cfg_pt = ContactConfiguration(
+        hand_geometry="point", hand_vertex=2, ground_geometry="flush", ground_vertices=(0, 1)
+    )
     rows_pt = configuration_wrench_constraints(cfg_pt, sq.polygon, state, 0.5, 0.8, sq.mass)
     eq = next(r for r in rows_pt if r.label == "hand_point_contact")
     assert eq.coeffs[0] == pytest.approx(0.045, abs=1e-12)  # vertex 2 at x = +4.5 cm

@@ -71,8 +71,13 @@ def test_regular_triangle_appd():
 @st.composite
 def convex_lists(draw):
     n = draw(st.integers(3, 9))
-    angles = sorted(draw(st.lists(st.floats(0, 2 * math.pi, exclude_max=True), min_size=n,
-                                  max_size=n, unique=True)))
+    angles = sorted(
+        draw(
+            st.lists(
+                st.floats(0, 2 * math.pi, exclude_max=True), min_size=n, max_size=n, unique=True
+            )
+        )
+    )
     gaps = np.diff(np.r_[angles, angles[0] + 2 * math.pi])
     if gaps.min() < 0.05 or gaps.max() > math.pi - 0.05:
         angles = list(np.arange(n) * 2 * math.pi / n)

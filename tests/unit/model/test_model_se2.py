@@ -39,25 +39,27 @@ def test_wrap_angle_half_open_interval():
 
 def test_rot_compose_invert_transform_hand_values():
     np.testing.assert_allclose(rot(math.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=TOL)
-    np.testing.assert_allclose(compose((1, 0, math.pi / 2), (1, 0, 0)), [1, 1, math.pi / 2],
-                               atol=TOL)
+    np.testing.assert_allclose(
+        compose((1, 0, math.pi / 2), (1, 0, 0)), [1, 1, math.pi / 2], atol=TOL
+    )
     # R(π/2)^T = [[0, 1], [-1, 0]];  -R^T (1, 2) = (-2, 1)
     np.testing.assert_allclose(invert((1, 2, math.pi / 2)), [-2, 1, -math.pi / 2], atol=TOL)
-    np.testing.assert_allclose(transform_points((1, 2, math.pi / 2), [[1, 0]]), [[1, 3]],
-                               atol=TOL)
+    np.testing.assert_allclose(transform_points((1, 2, math.pi / 2), [[1, 0]]), [[1, 3]], atol=TOL)
 
 
 def test_interpolate_hand_values():
     np.testing.assert_allclose(interpolate((0, 0, 0), (2, 0, 0), 0.5), [1, 0, 0], atol=TOL)
-    np.testing.assert_allclose(interpolate((0, 0, 0), (0, 0, math.pi / 2), 0.5),
-                               [0, 0, math.pi / 4], atol=TOL)
+    np.testing.assert_allclose(
+        interpolate((0, 0, 0), (0, 0, math.pi / 2), 0.5), [0, 0, math.pi / 4], atol=TOL
+    )
     # short way round: 3 rad → −3 rad passes through π
     mid = interpolate((0, 0, 3.0), (0, 0, -3.0), 0.5)
     assert abs(wrap_angle(mid[2] - math.pi)) < 1e-12
     # (0,0,0) → (1,1,π/2) is a quarter circle about (0, 1): midpoint at 45°
     s = math.sqrt(0.5)
-    np.testing.assert_allclose(interpolate((0, 0, 0), (1, 1, math.pi / 2), 0.5),
-                               [s, 1 - s, math.pi / 4], atol=1e-12)
+    np.testing.assert_allclose(
+        interpolate((0, 0, 0), (1, 1, math.pi / 2), 0.5), [s, 1 - s, math.pi / 4], atol=1e-12
+    )
 
 
 def test_interpolate_poses_gaps_and_range():

@@ -49,8 +49,12 @@ def test_ground_friction_rows_match_d18_d19(theta):
 
 def test_torque_rows_hand_values():
     rows = WrenchConstraints.of(hand_torque_rows(0.05, (-0.02, 0.08)))
-    assert rows.labels == ["hand_flush_left", "hand_flush_right", "hand_overhang_left",
-                           "hand_overhang_right"]
+    assert rows.labels == [
+        "hand_flush_left",
+        "hand_flush_right",
+        "hand_overhang_left",
+        "hand_overhang_right",
+    ]
     # c = −τ/F_n: τ = 0.1 → c = −0.01 inside [−0.02, 0.05]; τ = 0.3 → c = −0.03 outside
     assert rows.satisfied([10.0, 0.0, 0.1])
     viol = rows.residuals([10.0, 0.0, 0.3]) > 0
@@ -69,10 +73,12 @@ def test_appd_rows_match_d31_d32_d36():
     for theta, s in ((0.0, 0.0), (0.3, 0.01), (-0.5, -0.02)):
         cfg = pivot_configuration(poly, theta, s)
         rows = {r.label: r for r in appd_constraints(poly, m, cfg, FeasibilityParams())}
-        np.testing.assert_allclose(rows["hand_overhang_left"].coeffs, [-(0.5 * b + s), 0, 1],
-                                   atol=1e-12)  # D.31
-        np.testing.assert_allclose(rows["hand_overhang_right"].coeffs, [-(0.5 * b - s), 0, -1],
-                                   atol=1e-12)  # D.32
+        np.testing.assert_allclose(
+            rows["hand_overhang_left"].coeffs, [-(0.5 * b + s), 0, 1], atol=1e-12
+        )  # D.31
+        np.testing.assert_allclose(
+            rows["hand_overhang_right"].coeffs, [-(0.5 * b - s), 0, -1], atol=1e-12
+        )  # D.32
         eq = rows["ground_torque_balance"]
         np.testing.assert_allclose(eq.coeffs, [-s, -d, 1], atol=1e-12)  # D.36
         assert eq.bound == pytest.approx(-m * GRAVITY * l * math.sin(theta), abs=1e-12)
@@ -121,8 +127,9 @@ def test_hand_cone_rows_equal_closed_form(w, mu):
 
 
 @settings(max_examples=150, deadline=None)
-@given(wrench, st.floats(0.0, 1.5), st.floats(0.05, 1.0), st.floats(-1.2, 1.2),
-       st.floats(-0.3, 0.3))
+@given(
+    wrench, st.floats(0.0, 1.5), st.floats(0.05, 1.0), st.floats(-1.2, 1.2), st.floats(-0.3, 0.3)
+)
 def test_ground_cone_rows_equal_closed_form(w, mu, m, theta_h, gamma):
     rows = WrenchConstraints.of(ground_friction_rows(mu, m, theta_h, ground_angle=gamma))
     f_x, f_y, _ = hand_to_world_wrench(w, theta_h)
@@ -153,8 +160,9 @@ def test_torque_cone_rows_equal_closed_form(w, l):
 @settings(max_examples=60, deadline=None)
 @given(wrench, st.floats(-3, 3))
 def test_rows_in_world_frame_are_the_same_constraints(w, theta_h):
-    rows = WrenchConstraints.of(hand_friction_rows(0.4), ground_friction_rows(0.6, 0.3, theta_h),
-                                hand_torque_rows(0.05))
+    rows = WrenchConstraints.of(
+        hand_friction_rows(0.4), ground_friction_rows(0.6, 0.3, theta_h), hand_torque_rows(0.05)
+    )
     A_p, b = rows.in_world(theta_h)
     w_p = hand_to_world_wrench(w, theta_h)
     np.testing.assert_allclose(A_p @ w_p - b, rows.residuals(w), atol=1e-9)

@@ -15,8 +15,15 @@ SECTION_5_1 = ("triangle", "square", "rectangle", "pentagon", "hexagon")
 
 def test_library_contents():
     names = set(list_shapes())
-    assert names >= {*SECTION_5_1, "appd_triangle", "pbal_hexagon", "pbal_pentagon",
-                     "pbal_rectangle", "pbal_square", "pbal_triangle"}
+    assert names >= {
+        *SECTION_5_1,
+        "appd_triangle",
+        "pbal_hexagon",
+        "pbal_pentagon",
+        "pbal_rectangle",
+        "pbal_square",
+        "pbal_triangle",
+    }
     ids = [load_shape(n).tag_id for n in names]
     assert len(ids) == len(set(ids)), "tag ids must be unique in the library"
 
@@ -27,8 +34,9 @@ def test_reference_lab_facts():
     assert load_shape("pbal_pentagon").tag_id == 1 and load_shape("pbal_pentagon").polygon.n == 5
     rect = load_shape("pbal_rectangle")
     assert (rect.tag_id, rect.mass) == (2, 0.445)
-    np.testing.assert_allclose(sorted(rect.polygon.face_lengths), [0.11, 0.11, 0.18, 0.18],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        sorted(rect.polygon.face_lengths), [0.11, 0.11, 0.18, 0.18], atol=1e-12
+    )
     sq = load_shape("pbal_square")
     assert (sq.tag_id, sq.mass) == (3, 0.244)
     np.testing.assert_allclose(sq.polygon.face_lengths, [0.10] * 4, atol=1e-12)
@@ -80,9 +88,13 @@ def test_tag_with_quiet_zone_fits_and_colour_is_segmentable(name):
 
 
 def _write(tmp_path, **over):
-    data = {"name": "mine", "vertices": [[0, 0], [0, 0.1], [0.1, 0.1], [0.1, 0]],  # clockwise
-            "mass": 0.3, "tag": {"id": 42, "size": 0.04, "pose": [0.05, 0.05, 0.0]},
-            "face_colour_rgb": [200, 40, 40]}
+    data = {
+        "name": "mine",
+        "vertices": [[0, 0], [0, 0.1], [0.1, 0.1], [0.1, 0]],  # clockwise
+        "mass": 0.3,
+        "tag": {"id": 42, "size": 0.04, "pose": [0.05, 0.05, 0.0]},
+        "face_colour_rgb": [200, 40, 40],
+    }
     data.update(over)
     p = tmp_path / "mine.json"
     p.write_text(json.dumps(data))
