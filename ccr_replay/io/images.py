@@ -6,7 +6,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import cv2
 import numpy as np
 
 from ccr_replay.io.errors import LogError
@@ -21,6 +20,8 @@ def image_decoder(msg: Any, msgtype: str, topic: str) -> tuple[str, Callable[[],
 
     The message's pixel buffer is kept (no copy of the pixels until decode is called).
     """
+    import cv2  # imported on first use: the CLI should not pay for it when no frame is read
+
     if msgtype.endswith("CompressedImage"):
         fmt = str(msg.format)
         data = np.asarray(msg.data, dtype=np.uint8)

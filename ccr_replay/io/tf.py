@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 __all__ = ["StaticTF", "invert", "make_transform", "quat_to_matrix"]
 
@@ -23,7 +22,17 @@ def quat_to_matrix(q) -> np.ndarray:
     flat = q.reshape(-1, 4).copy()
     norm = np.linalg.norm(flat, axis=1)
     flat[norm == 0] = (0.0, 0.0, 0.0, 1.0)
-    out = Rotation.from_quat(flat).as_matrix()
+    x, y, z, w = (flat / np.linalg.norm(flat, axis=1, keepdims=True)).T
+    out = np.empty((flat.shape[0], 3, 3))
+    out[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    out[:, 0, 1] = 2 * (x * y - z * w)
+    out[:, 0, 2] = 2 * (x * z + y * w)
+    out[:, 1, 0] = 2 * (x * y + z * w)
+    out[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    out[:, 1, 2] = 2 * (y * z - x * w)
+    out[:, 2, 0] = 2 * (x * z - y * w)
+    out[:, 2, 1] = 2 * (y * z + x * w)
+    out[:, 2, 2] = 1 - 2 * (x * x + y * y)
     return out.reshape(*q.shape[:-1], 3, 3)
 
 

@@ -206,6 +206,7 @@ def write_sim_log(
     images=True,
     compression=None,
     extra=None,
+    chunk_size=1 << 20,
 ):
     """A small log with the `sim` profile's topics.
 
@@ -220,7 +221,7 @@ def write_sim_log(
     # x_ee=(0,0,-1), y_ee=(1,0,0), z_ee=(0,-1,0)  -> quaternion below.
     q_ee = _quat_from_columns((0, 0, -1), (1, 0, 0), (0, -1, 0))
     img = make_image(64, 48)
-    with LogWriter(path, fmt, compression=compression) as w:
+    with LogWriter(path, fmt, compression=compression, chunk_size=chunk_size) as w:
         w.write(
             "/tf_static",
             "tf2_msgs/msg/TFMessage",

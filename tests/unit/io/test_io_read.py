@@ -346,3 +346,17 @@ def test_camera_info_and_camera_in_plane(tmp_path):
     assert T[:3, 3] == pytest.approx([0.3, 0.1, 1.0], abs=1e-9)
     assert T[:3, 2] == pytest.approx([0.0, 0.0, -1.0], abs=1e-9)
     assert len(frames) == 2 and frames[0].image().shape == (48, 64, 3)
+
+
+def test_export_csv_in_process(tmp_path):
+    from ccr_replay.io import export_log
+
+    p = write_sim_log(tmp_path / "e.mcap", n=12)
+    with open_log(p, "sim") as log:
+        files = export_log(log, tmp_path / "out", "csv")
+    assert {f.name for f in files} >= {"hand_pose.csv", "wrench.csv", "oracle.csv"}
+    hp = __import__("pandas").read_csv(tmp_path / "out" / "hand_pose.csv")
+    assert hp.shape == (12, 4) and hp.x_h.to_numpy() == pytest.approx(0.3)
+    oracle = __import__("pandas").read_csv(tmp_path / "out" / "oracle.csv")
+    assert json.loads(oracle.vertices_x[0]) == [0.05, 0.15, 0.1]
+    assert set(oracle.hand_mode) == {"stick"} and set(oracle.wall_left_geometry) == {"none"}
