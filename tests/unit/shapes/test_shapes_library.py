@@ -145,3 +145,11 @@ def test_missing_and_unknown(tmp_path):
     p.write_text(json.dumps(data))
     with pytest.raises(ShapeError, match="missing field 'tag'"):
         load_shape_file(p)
+
+
+def test_no_shape_uses_the_palm_tag_id_and_ids_are_unique() -> None:
+    # DESIGN §4: the palm carries tag36h11 id 10 (camera calibration); an object tag with the
+    # same id would make the ground truth confuse the palm with the object.
+    ids = [load_shape(name).tag_id for name in list_shapes()]
+    assert 10 not in ids
+    assert len(ids) == len(set(ids))
