@@ -68,6 +68,10 @@ class PipelineError(CcrReplayError):
     """A replay that cannot run as configured (unknown stage, unusable output folder, ...)."""
 
 
+class _StageSkipped(Exception):  # noqa: N818 - a reason, not an error
+    """Raised by a stage factory when the log lacks what the stage needs (the run goes on)."""
+
+
 # --------------------------------------------------------------------------------------------
 # Parameters and configuration
 
@@ -86,6 +90,10 @@ class PipelineParams:
     clock_offset: constant offset added to camera-rate times to put them on the robot clock [s].
     report_frames: number of camera frames shown in the report (evenly spaced in time).
     progress_every: call the progress callback every this many samples [-].
+    detection_cache: reuse tag detections cached by log content (ground truth stage).
+    cache_dir: the cache folder; "" = `$CCR_REPLAY_CACHE` or `~/.cache/ccr-replay`.
+    report: build report.html, report.pdf and figures/ (false: a metrics-only archive, for
+        regression suites and batches; `ccr-replay report` can add the report later).
     """
 
     profile: str = "sim"
@@ -97,6 +105,9 @@ class PipelineParams:
     clock_offset: float = 0.0
     report_frames: int = 6
     progress_every: int = 500
+    detection_cache: bool = True
+    cache_dir: str = ""
+    report: bool = True
 
 
 @dataclasses.dataclass(frozen=True)
@@ -207,7 +218,8 @@ class StageContext:
     """What a stage may know about the log (never the file itself, never the oracle).
 
     camera_info: `ccr_replay.io` CameraInfo or None; camera_in_plane: 4×4 T_P←camera_optical or
-    None; shape: shape name ("" if unknown); duration: log duration [s]; profile: profile name.
+    None; shape: shape name ("" if unknown); duration: log duration [s]; profile: profile name;
+    detection_cache: a cache view of this log's tag detections (or None), opened by the caller.
     """
 
     camera_info: Any
@@ -215,6 +227,7 @@ class StageContext:
     shape: str
     duration: float
     profile: str
+    detection_cache: Any = None
 
 
 @dataclasses.dataclass
@@ -352,6 +365,8 @@ register_stage(StageSpec(
 def _unavailable(module: str, attr: str) -> Callable[[], Any]:
     def params() -> Any:
         mod = importlib.import_module(module)
+        if not hasattr(mod, attr):
+            raise ImportError(f"{module} has no {attr} yet")
         return getattr(mod, attr)()
 
     return params
@@ -364,18 +379,106 @@ def _missing_build(name: str) -> Callable[[Any, StageContext], Stage]:
     return build
 
 
+# ---- ground truth (DESIGN §5) --------------------------------------------------------------
+
+_GT_SCALARS = ("x_o", "y_o", "theta_o", "s_hand", "s_ground", "h_ground", "omega_o")
+
+
+def _gt_params() -> Any:
+    from ccr_replay.groundtruth import GroundTruthParams
+
+    return GroundTruthParams()
+
+
+class _GroundTruthStage:
+    kinds = frozenset({"frame", "pose"})
+
+    def __init__(self, params: Any, ctx: StageContext) -> None:
+        from ccr_replay.groundtruth import CameraModel, GroundTruthStage
+        from ccr_replay.shapes import load_shape
+
+        if not ctx.shape:
+            raise _StageSkipped("no object shape known: pass --shape NAME (see `ccr-replay "
+                                "shapes`) or run a fixture listed in datasets/manifest.toml")
+        shape = load_shape(ctx.shape)
+        camera = CameraModel.from_camera_info(ctx.camera_info)
+        if ctx.camera_in_plane is None:
+            raise _StageSkipped("no camera pose (T_P←camera) in /tf_static or the profile")
+        self._params = params
+        self._gt = GroundTruthStage(shape, camera, ctx.camera_in_plane, params,
+                                    cache=ctx.detection_cache)
+        self._cache = ctx.detection_cache
+        self._poses: list[tuple[float, float, float, float]] = []
+
+    def update(self, sample: Any) -> None:
+        if hasattr(sample, "image"):
+            self._gt.update_frame(sample)
+        else:
+            self._poses.append((sample.t, sample.x_h, sample.y_h, sample.theta_h))
+
+    def finish(self) -> StageOutput:
+        hp = np.asarray(self._poses, dtype=float).reshape(-1, 4)
+        res = self._gt.finish(hp[:, 0], hp[:, 1:]) if len(hp) >= 2 else self._gt.finish()
+        if self._cache is not None and hasattr(self._cache, "flush"):
+            self._cache.flush()
+        tab = res.table
+        cols: dict[str, Any] = {"t": tab["t"].to_numpy(float)}
+        for c in _GT_SCALARS:
+            if c in tab.columns:
+                cols[c] = tab[c].to_numpy(float)
+        for c in CONTACTS:
+            for kind in ("mode", "geometry"):
+                k = f"{c}_{kind}"
+                if k in tab.columns:
+                    cols[k] = np.array([None if v in (None, "unknown", "") else str(v)
+                                        for v in tab[k]], dtype=object)
+        overlays: dict[int, dict[str, Any]] = {}
+        if {"vertices_x", "vertices_y", "frame_index"} <= set(tab.columns):
+            for fi, vx, vy in zip(tab["frame_index"], tab["vertices_x"], tab["vertices_y"],
+                                  strict=True):
+                v = np.column_stack([np.asarray(vx, float), np.asarray(vy, float)])
+                if v.size and np.all(np.isfinite(v)):
+                    overlays[int(fi)] = {"gt_vertices": v.tolist(),
+                                         "z_face": float(self._params.tag_plane_z)}
+        counts = dict(res.counts)
+        if counts.get("frames"):
+            counts["detection_rate"] = counts.get("ok", 0) / counts["frames"]
+        counts["detector_calls"] = self._gt.detection_calls
+        return StageOutput(table=pd.DataFrame(cols), summary=counts, report=counts,
+                           frame_overlays=overlays)
+
+
 register_stage(StageSpec(
-    name="groundtruth", prefix="gt", rate="camera",
-    params=_unavailable("ccr_replay.groundtruth", "GroundTruthParams"),
-    build=_missing_build("groundtruth"), needs_camera=True,
+    name="groundtruth", prefix="gt", rate="camera", params=_gt_params,
+    build=_GroundTruthStage, needs_camera=True,
     description="AprilTag ground truth: θ_o, s_h, s_g, contacts, stick/slip (DESIGN §5)",
 ))
+
+
+# ---- vision heuristic, "V only" (DESIGN §7) -------------------------------------------------
+
+
+def _vision_params() -> Any:
+    from ccr_replay.vision import VisionParams
+
+    return VisionParams()
+
+
+def _vision_build(params: Any, ctx: StageContext) -> Stage:
+    from ccr_replay.vision.stage import VisionStage
+
+    if ctx.camera_in_plane is None:
+        raise _StageSkipped("no camera pose (T_P←camera) in /tf_static or the profile")
+    stage: Stage = VisionStage(params, ctx.camera_info, ctx.camera_in_plane)
+    return stage
+
+
 register_stage(StageSpec(
-    name="vision", prefix="vis", rate="camera",
-    params=_unavailable("ccr_replay.vision", "VisionParams"),
-    build=_missing_build("vision"), needs_camera=True,
-    description="vision heuristic, V only (App. B)",
+    name="vision", prefix="vis", rate="camera", params=_vision_params, build=_vision_build,
+    needs_camera=True, description="vision heuristic, V only (App. B)",
 ))
+
+
 register_stage(StageSpec(
     name="kinematics", prefix="kin", rate="estimator",
     params=_unavailable("ccr_replay.kinematics", "KinematicsParams"),
@@ -548,6 +651,70 @@ def _oracle_table(rows: list[tuple[float, dict[str, Any]]]) -> pd.DataFrame | No
     return df
 
 
+# Thickness of the tag box on the simulated object's front face [m] (ccr_replay/sim/scene.py:
+# a 0.0004 m half-size box centred 0.0004 m in front of the face).
+_SIM_TAG_BOX = 0.0008
+
+
+def scene_from_manifest(log_path: Path) -> dict[str, Any] | None:
+    """Scene facts of a log listed in a `datasets/manifest.toml` above it, or None.
+
+    Returns {"manifest", "scenario", "shape", "thickness", "tag_plane_z"}: the scenario's
+    `[object] shape` and extrusion `thickness` [m] (default 0.06), and the z_P of the tagged
+    front face (thickness/2 plus the tag box) for the ground truth.
+    """
+    target = log_path.resolve()
+    for folder in list(target.parents)[:4]:
+        manifest = folder / "manifest.toml"
+        if not manifest.is_file():
+            continue
+        try:
+            rows = tomllib.loads(manifest.read_text(encoding="utf-8")).get("fixtures") or []
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
+            return None
+        for row in rows:
+            if not isinstance(row, dict) or "file" not in row or "scenario" not in row:
+                continue
+            if (folder / str(row["file"])).resolve() != target:
+                continue
+            scen = folder / str(row["scenario"])
+            try:
+                obj = tomllib.loads(scen.read_text(encoding="utf-8")).get("object") or {}
+            except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
+                return None
+            thickness = float(obj.get("thickness", 0.06))
+            return {"manifest": str(manifest), "scenario": str(scen),
+                    "shape": str(obj.get("shape", "")), "thickness": thickness,
+                    "tag_plane_z": 0.5 * thickness + _SIM_TAG_BOX}
+    return None
+
+
+def _apply_scene(cfg: RunConfig, scene: dict[str, Any] | None) -> RunConfig:
+    """Fill the shape and the GT tag plane from the scene when the user left the defaults."""
+    if scene is None:
+        return cfg
+    pipe = cfg.pipeline
+    if not pipe.shape and scene.get("shape"):
+        pipe = dataclasses.replace(pipe, shape=scene["shape"])
+    stages = dict(cfg.stages)
+    gt = stages.get("groundtruth")
+    if gt is not None and hasattr(gt, "tag_plane_z"):
+        default = _REGISTRY["groundtruth"].params()
+        if gt.tag_plane_z == default.tag_plane_z:
+            stages["groundtruth"] = dataclasses.replace(gt, tag_plane_z=scene["tag_plane_z"])
+    return RunConfig(pipeline=pipe, stages=stages)
+
+
+def _open_detection_cache(pp: PipelineParams, gt_params: Any, log_path: Path) -> Any:
+    if not pp.detection_cache or gt_params is None:
+        return None
+    try:
+        from ccr_replay.groundtruth import DetectionCache
+    except ImportError:
+        return None
+    return DetectionCache(pp.cache_dir or None).for_log(log_path, gt_params.detector)
+
+
 def run_pipeline(
     log_path: str | Path,
     out_dir: str | Path | None = None,
@@ -569,6 +736,8 @@ def run_pipeline(
     if not log_path.exists():
         raise PipelineError(f"{log_path}: no such file or directory")
     cfg = config or resolve_config()
+    scene = scene_from_manifest(log_path)
+    cfg = _apply_scene(cfg, scene)
     pp = cfg.pipeline
     out = Path(out_dir) if out_dir is not None else Path("reports") / log_path.stem
     if out.exists() and not out.is_dir():
@@ -592,9 +761,13 @@ def run_pipeline(
     _clock("open log", time.perf_counter() - t0)
     duration = float(log_info.get("duration_s") or 0.0)
 
+    det_cache = None
+    if has_camera and "groundtruth" in pp.stages:
+        det_cache = _open_detection_cache(pp, cfg.stages.get("groundtruth"), log_path)
     ctx = StageContext(camera_info=cam_info,
                        camera_in_plane=None if cam_T is None else np.asarray(cam_T, float),
-                       shape=pp.shape, duration=duration, profile=pp.profile)
+                       shape=pp.shape, duration=duration, profile=pp.profile,
+                       detection_cache=det_cache)
     stage_status: dict[str, dict[str, Any]] = {}
     stages: list[tuple[StageSpec, Stage]] = []
     notes: list[str] = []
@@ -614,6 +787,9 @@ def run_pipeline(
         except ImportError as exc:
             stage_status[name] = {"status": "unavailable", "reason": str(exc)}
             continue
+        except _StageSkipped as exc:
+            stage_status[name] = {"status": "skipped", "reason": str(exc)}
+            continue
         stages.append((spec, stage))
         stage_status[name] = {"status": "ok", "reason": None}
     if not has_camera:
@@ -627,7 +803,7 @@ def run_pipeline(
     cmd_events: list[Any] = []
     t_first: float | None = None
     n = 0
-    it: Iterator[Any] = iter(log.stream())
+    it: Iterator[Any] = iter(log.stream(include_oracle=True))
     read_s = 0.0
     while True:
         tr = time.perf_counter()
@@ -664,6 +840,9 @@ def run_pipeline(
         if progress is not None and n % max(1, pp.progress_every) == 0 and duration > 0:
             progress(min(1.0, max(0.0, (t_s - (t_first or 0.0)) / duration)))
     _clock("read log", read_s, n)
+    notes.extend(str(w) for w in getattr(log, "warnings", []) or [])
+    if hasattr(log, "close"):
+        log.close()
     if progress is not None:
         progress(1.0)
     if not base_rows:
@@ -742,17 +921,18 @@ def run_pipeline(
             "frames": frame_records,
             "camera": camera,
             "friction": friction_report,
+            "scene": scene,
         }
         arc = Archive(root=tmp, results=results, timeseries=ts)
-        tr = time.perf_counter()
         _finalise_timings(results, timings, total_so_far, log_duration)
         arc.write()
-        build_report(arc)
+        tr = time.perf_counter()
+        if pp.report:
+            build_report(arc)
+        # The report shows the timings up to its own start; results.json gets the final ones.
         _clock("report", time.perf_counter() - tr)
-        # Record the final timings (report included) and rewrite the summary page with them.
         _finalise_timings(results, timings, time.perf_counter() - t_start, log_duration)
         arc.write()
-        build_report(arc)
     return RunResult(out_dir=out, results=jsonable(results), html=out / "report.html",
                      pdf=out / "report.pdf")
 

@@ -57,15 +57,21 @@ def register(app: typer.Typer) -> None:
         cfg = resolve_config(config, overrides)
         err = Console(stderr=True)
         cmd = ["ccr-replay", *sys.argv[1:]]
-        if quiet:
-            result = run_pipeline(log, out, cfg, command_line=cmd)
-        else:
-            with Progress(TextColumn("[bold]replaying[/] {task.description}"), BarColumn(),
-                          TaskProgressColumn(), TimeElapsedColumn(), console=err,
-                          transient=True) as bar:
-                task = bar.add_task(log.name, total=1.0)
-                result = run_pipeline(log, out, cfg, command_line=cmd,
-                                      progress=lambda f: bar.update(task, completed=f))
+        try:
+            if quiet:
+                result = run_pipeline(log, out, cfg, command_line=cmd)
+            else:
+                with Progress(TextColumn("[bold]replaying[/] {task.description}"), BarColumn(),
+                              TaskProgressColumn(), TimeElapsedColumn(), console=err,
+                              transient=True) as bar:
+                    task = bar.add_task(log.name, total=1.0)
+                    result = run_pipeline(log, out, cfg, command_line=cmd,
+                                          progress=lambda f: bar.update(task, completed=f))
+        except KeyboardInterrupt:
+            # typer's non-standalone mode would turn this into a return value (exit status 0);
+            # exit 130 here, as a shell does for SIGINT. The archive was not written.
+            print("ccr-replay: interrupted (no archive written)", file=sys.stderr)
+            sys.exit(130)
         for note in result.results.get("notes") or []:
             err.print(f"note: {note}")
         for name, st in (result.results.get("stages") or {}).items():

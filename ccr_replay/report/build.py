@@ -107,7 +107,8 @@ def _summary_section(res: dict[str, Any]) -> Section:
         ["input sha256", str(inp.get("sha256", "–"))[:16] + "…"],
         ["config hash", str(res.get("config_hash", "–"))],
         ["enabled stages", ", ".join(pipe.get("stages", []))],
-        ["processing time", _fmt(tim.get("total_s"), " s")],
+        ["processing time", _fmt(tim.get("total_s"), " s") + (
+            "" if "report" in (tim.get("stages") or {}) else " (before building this report)")],
         ["real-time factor", _fmt(tim.get("realtime_factor"), "×")],
         ["created", str(prov.get("created_utc", "–"))],
         ["command line", " ".join(prov.get("command_line") or []) or "–"],

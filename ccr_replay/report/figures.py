@@ -55,6 +55,14 @@ _TRACE_QUANTITIES = (
 )
 
 
+def _fixed_layout(fig: Figure, left: float, right: float, top: float, bottom: float,
+                  hspace: float = 0.2, wspace: float = 0.2) -> None:
+    """Margins in inches (a fixed layout: one draw per save, unlike constrained layout)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, top=1.0 - top / h,
+                        bottom=bottom / h, hspace=hspace, wspace=wspace)
+
+
 def source_name(source: str) -> str:
     """Human-readable name of a time-series source prefix."""
     return _SOURCE_NAMES.get(source, source)
@@ -82,8 +90,9 @@ def traces_figure(
     rows = [q for q in _TRACE_QUANTITIES if f"{truth}_{q[0]}" in ts.columns]
     if not rows or not np.isfinite(ts[f"{truth}_{rows[0][0]}"].to_numpy(float)).any():
         return None
-    fig = Figure(figsize=(8.0, 2.1 * len(rows) + 0.6), layout="constrained")
+    fig = Figure(figsize=(8.0, 2.1 * len(rows) + 0.6))
     axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    _fixed_layout(fig, 0.85, 0.2, 0.45, 0.55, hspace=0.12)
     t = ts["t"].to_numpy(float)
     for ax, (q, label, scale, key) in zip(axes, rows, strict=True):
         _shade_commands(ax, commands, key)
@@ -140,8 +149,9 @@ def timeline_figure(
     if not rows:
         return None
     colours = MODE_COLOURS if kind == "mode" else GEOMETRY_COLOURS
-    fig = Figure(figsize=(8.0, 0.45 * len(rows) + 1.4), layout="constrained")
+    fig = Figure(figsize=(8.0, 0.3 * len(rows) + 1.5))
     ax = fig.subplots()
+    _fixed_layout(fig, 1.45, 0.2, 0.35, 0.95)
     t = ts["t"].to_numpy(float)
     for k, (_, col) in enumerate(rows):
         y = len(rows) - 1 - k
@@ -157,9 +167,8 @@ def timeline_figure(
     ax.set_xlabel("t [s]")
     ax.set_xlim(float(t[0]) if len(t) else 0.0, float(t[-1]) if len(t) else 1.0)
     ax.set_ylim(-0.6, len(rows) - 0.4)
-    ax.legend(handles=[Patch(color=v, label=k.replace("_", " ")) for k, v in colours.items()],
-              loc="upper center", bbox_to_anchor=(0.5, -0.25 if len(rows) < 4 else -0.12),
-              ncol=len(colours), fontsize=8, frameon=False)
+    fig.legend(handles=[Patch(color=v, label=k.replace("_", " ")) for k, v in colours.items()],
+               loc="lower center", ncol=len(colours), fontsize=8, frameon=False)
     ax.set_title(f"contact {kind} per contact (dotted: primitive starts)", fontsize=9)
     return fig
 
@@ -175,8 +184,9 @@ def confusion_figure(items: Sequence[tuple[str, dict[str, Any]]]) -> Figure | No
         return None
     ncol = min(3, len(items))
     nrow = int(np.ceil(len(items) / ncol))
-    fig = Figure(figsize=(3.1 * ncol + 0.4, 3.0 * nrow + 0.2), layout="constrained")
+    fig = Figure(figsize=(3.3 * ncol + 0.4, 3.3 * nrow + 0.3))
     axes = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
+    _fixed_layout(fig, 1.0, 0.15, 0.6, 0.9, hspace=0.75, wspace=0.75)
     for ax in axes[len(items):]:
         ax.set_axis_off()
     for ax, (title, d) in zip(axes, items, strict=False):
@@ -209,8 +219,9 @@ def gt_accuracy_figure(ts: pd.DataFrame) -> Figure | None:
             if f"gt_{q[0]}" in ts.columns and f"oracle_{q[0]}" in ts.columns]
     if not rows:
         return None
-    fig = Figure(figsize=(8.0, 1.8 * len(rows) + 0.6), layout="constrained")
+    fig = Figure(figsize=(8.0, 1.8 * len(rows) + 0.6))
     axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    _fixed_layout(fig, 0.85, 0.2, 0.45, 0.55, hspace=0.12)
     t = ts["t"].to_numpy(float)
     for ax, (q, label, scale, _) in zip(axes, rows, strict=True):
         e = ts[f"gt_{q}"].to_numpy(float) - ts[f"oracle_{q}"].to_numpy(float)
@@ -261,8 +272,9 @@ def frames_figure(
     ncol = min(3, n)
     nrow = int(np.ceil(n / ncol))
     h, w = images[0].shape[:2]
-    fig = Figure(figsize=(3.2 * ncol, 3.2 * nrow * h / w + 0.4), layout="constrained")
+    fig = Figure(figsize=(3.2 * ncol, (3.2 * h / w + 0.3) * nrow + 0.3))
     axes = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
+    _fixed_layout(fig, 0.05, 0.05, 0.45, 0.05, hspace=0.15, wspace=0.04)
     for ax in axes:
         ax.set_axis_off()
     for ax, img, rec in zip(axes, images, records, strict=False):
@@ -302,8 +314,9 @@ def timings_figure(timings: dict[str, Any]) -> Figure | None:
     if not names:
         return None
     secs = [float(stages[k].get("seconds") or 0.0) for k in names]
-    fig = Figure(figsize=(7.0, 0.4 * len(names) + 1.2), layout="constrained")
+    fig = Figure(figsize=(7.0, 0.3 * len(names) + 1.2))
     ax = fig.subplots()
+    _fixed_layout(fig, 1.3, 0.2, 0.4, 0.5)
     ax.barh(range(len(names)), secs, color="#1f5fbf")
     ax.set_yticks(range(len(names)))
     ax.set_yticklabels(names, fontsize=8)
