@@ -24,7 +24,7 @@ from ccr_replay.sim.scenario import (
     load_scenario,
     scenario_from_dict,
 )
-from ccr_replay.sim.scene import PALM_TAG_ID, PALM_TAG_SIZE, Scene, build_scene
+from ccr_replay.sim.scene import PALM_TAG_ID, PALM_TAG_SIZE, Scene, build_scene, palm_tag_in_ee
 
 __all__ = [
     "CONTACT_NAMES",
@@ -56,6 +56,7 @@ __all__ = [
     "build_scene",
     "load_scenario",
     "observe",
+    "palm_tag_in_ee",
     "scenario_from_dict",
     "simulate",
 ]

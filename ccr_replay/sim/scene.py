@@ -39,7 +39,14 @@ from ccr_replay.shapes import Shape, ShapeError, load_shape
 from ccr_replay.sim.errors import ScenarioError, SimError
 from ccr_replay.sim.scenario import Scenario
 
-__all__ = ["PALM_TAG_ID", "PALM_TAG_SIZE", "Scene", "build_scene", "polygon_inertia"]
+__all__ = [
+    "PALM_TAG_ID",
+    "PALM_TAG_SIZE",
+    "Scene",
+    "build_scene",
+    "palm_tag_in_ee",
+    "polygon_inertia",
+]
 
 #: The palm's calibration tag (DESIGN §4): id and black-square size [m].
 PALM_TAG_ID = 10
@@ -48,6 +55,21 @@ _GROUND_RGBA = "0.55 0.55 0.52 1"
 _WALL_RGBA = "0.30 0.42 0.62 1"
 _PALM_RGBA = "0.18 0.18 0.20 1"
 _DEPTH = 0.15  # m, half extent of ground and walls along y_base
+
+
+def palm_tag_in_ee(palm_thickness: float = 0.01) -> tuple[NDArray[np.float64],
+                                                           NDArray[np.float64]]:
+    """True pose of the palm tag (id 10) in the `ee` frame: centre (3,) [m] and axes (3×3).
+
+    The tag sits on a plate behind the palm, its centre `palm_thickness` + 0.032 m behind the
+    contact face (along −x_ee = −n̂_h) and 0.0308 m in front of the mid-plane (+z_ee, towards
+    the camera). Columns of the rotation: tag x = t̂_h = y_ee, tag y = −n̂_h = −x_ee (away from
+    the object), tag z = z_ee (out of the printed face, towards the camera). The texture is the
+    upright image of `cv2.aruco.generateImageMarker` in that tag frame.
+    """
+    centre = np.array([-(palm_thickness + 0.032), 0.0, 0.0308])
+    R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    return centre, R
 
 
 def polygon_inertia(vertices: NDArray[np.float64]) -> float:
