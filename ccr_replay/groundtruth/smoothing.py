@@ -32,8 +32,9 @@ class SmootherParams:
     30-40 mm tag at 0.55 m (640x480, f = 620 px; tests/unit/groundtruth/test_smoothing.py and
     the module `planar_pose`): ~0.1 mm and ~0.1° median, ~0.5° worst → σ 0.2 mm, 0.25°. The
     accelerations are those of slow quasi-static manipulation (commanded 10 mm / 7.2° moves
-    over ~1-2 s, started and stopped within ~0.2 s: 5 mm/s / 0.2 s = 0.025 m/s²; 0.06 rad/s /
-    0.2 s = 0.3 rad/s²), doubled for margin.
+    over ~1-3 s, started and stopped within ~0.2 s: 4-5 mm/s / 0.2 s ≈ 0.025 m/s²;
+    0.05 rad/s / 0.2 s = 0.25 rad/s²). Lower values smooth more but lag at the starts and
+    stops; tests/unit/groundtruth/test_gt_labels.py checks both sides of that trade-off.
 
     Attributes:
         sigma_xy: position measurement noise [m].
@@ -46,8 +47,8 @@ class SmootherParams:
 
     sigma_xy: float = 0.0002
     sigma_theta: float = 0.0044
-    accel_sigma_xy: float = 0.05
-    accel_sigma_theta: float = 0.6
+    accel_sigma_xy: float = 0.03
+    accel_sigma_theta: float = 0.2
     max_gap: float = 0.17
 
 
