@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -93,16 +94,17 @@ class GroundCone:
     from_prior: tuple[bool, bool, bool]
     n_samples: int
 
+    @cached_property
+    def _rows_py(self) -> list[list[tuple[float, float, float]]]:
+        groups = ((self.a_pos, self.b_pos), (self.a_neg, self.b_neg), (self.a_lift, self.b_lift))
+        return [[(ax, ay, bk) for (ax, ay, _), bk in zip(a.tolist(), b.tolist(), strict=True)]
+                for a, b in groups]
+
     def slack(self, f_x: float, f_y: float) -> tuple[float, float, float]:
         """max(A·w − b) per group (slides +x, slides −x, lift-off) [N]; −inf for empty groups."""
-        groups = ((self.a_pos, self.b_pos), (self.a_neg, self.b_neg), (self.a_lift, self.b_lift))
-        out = [-math.inf, -math.inf, -math.inf]
-        for g, (a, b) in enumerate(groups):
-            # a handful of rows: plain floats beat numpy's per-call overhead here
-            for (ax, ay, _), bk in zip(a.tolist(), b.tolist(), strict=True):
-                v = ax * f_x + ay * f_y - bk
-                if v > out[g]:
-                    out[g] = v
+        # a handful of rows: plain floats beat numpy's per-call overhead here
+        out = [max((ax * f_x + ay * f_y - bk for ax, ay, bk in g), default=-math.inf)
+               for g in self._rows_py]
         return out[0], out[1], out[2]
 
 
@@ -130,6 +132,10 @@ class GroundConeEstimator:
     """Streaming ground-cone estimate: `add(f_x, f_y)` per in-contact sample [N, P frame].
 
     The polygon is rebuilt every `rebuild_every` fed samples; `cone` is the latest estimate.
+    Between rebuilds the points wait in a buffer of at most `rebuild_every` samples and are fed
+    to the filters in one batch (`add_many`, same boundaries as one by one) just before the
+    rebuild: the cone only changes at rebuilds, so nothing observable differs, and memory stays
+    bounded.
     """
 
     def __init__(self, params: GroundConeParams | None = None):
@@ -137,21 +143,28 @@ class GroundConeEstimator:
         self.hull = OnlineHullEstimator(self.params.hull)
         self.n_samples = 0
         self.cone = _cone_from(None, None, self.params.mu_prior, 0)
+        self._pending: list[tuple[float, float]] = []
 
     def add(self, f_x: float, f_y: float) -> bool:
         """Feed one hand force; returns True when this sample triggered a rebuild."""
-        self.hull.add((f_x, f_y))
+        self._pending.append((f_x, f_y))
         if self.params.mirror:
-            self.hull.add((-f_x, f_y))
+            self._pending.append((-f_x, f_y))
         self.n_samples += 1
         if self.n_samples % self.params.rebuild_every == 0:
             self.rebuild()
             return True
         return False
 
+    def _flush(self) -> None:
+        if self._pending:
+            self.hull.add_many(np.asarray(self._pending, dtype=float))
+            self._pending.clear()
+
     def stages(self) -> HullStages:
         """The App. A intermediates of a rebuild on the current state (for figures); the
         origin is not part of them (it is added to the estimate afterwards)."""
+        self._flush()
         return self.hull.build_stages()
 
     def rebuild(self) -> GroundCone:

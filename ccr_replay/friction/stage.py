@@ -100,6 +100,8 @@ class FrictionEstimator:
         self._hand_latch = SlipLatch(p.mode.margin, p.mode.latch)
         self._ground_latch = SlipLatch(p.mode.margin, p.mode.latch)
         self._wall_primitive = False
+        self._trust_angle = p.hand.trust_angle
+        self._prior_angle = math.atan(p.hand.mu_prior)
         self._estimate = self._make(math.nan, "none", "stick", False, False, (-math.inf,) * 2,
                                     (-math.inf,) * 2)
 
@@ -116,11 +118,13 @@ class FrictionEstimator:
 
     def _make(self, t, hand_mode, ground_mode, left, right, hs, gs) -> FrictionEstimate:
         a, b = self.hand.rows()
+        theta = self.hand.theta
+        trusted = theta > self._trust_angle
         return FrictionEstimate(
             t=t,
-            mu_hand=self.hand.mu,
-            theta_hand=self.hand.theta,
-            hand_trusted=self.hand.trusted,
+            mu_hand=math.tan(theta) if trusted else self.params.hand.mu_prior,
+            theta_hand=theta,
+            hand_trusted=trusted,
             hand_rows=a,
             hand_offsets=b,
             ground=self.ground.cone,
@@ -165,8 +169,10 @@ class FrictionEstimator:
                 self.ground.add(f_x, f_y)
         # classification against the constraints as they are after this sample
         if in_contact:
-            # rows (−sin θ, ±cos θ, 0)·w ≤ 0 of the μ_h in use
-            th = math.atan(self.hand.mu)
+            # rows (−sin θ, ±cos θ, 0)·w ≤ 0 of the μ_h in use (θ itself once trusted)
+            th = self.hand.theta
+            if th <= self._trust_angle:
+                th = self._prior_angle
             s_, c_ = math.sin(th), math.cos(th)
             hand_slack = (-s_ * f_n + c_ * f_t, -s_ * f_n - c_ * f_t)
             hand_mode = self._hand_latch.update(t, *hand_slack)
