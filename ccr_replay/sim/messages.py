@@ -32,8 +32,15 @@ __all__ = [
 T_BASE_PLANE_QUAT = (float(np.sin(np.pi / 4)), 0.0, 0.0, float(np.cos(np.pi / 4)))
 
 
+_TYPES: dict | None = None
+
+
 def _types():
-    return typestore().types
+    """The typestore's message classes (looked up once: `typestore()` costs ~80 µs a call)."""
+    global _TYPES
+    if _TYPES is None:
+        _TYPES = typestore().types
+    return _TYPES
 
 
 def _header(stamp_ns: int, frame_id: str):

@@ -9,6 +9,7 @@ hand → relative motion of the hand along +t̂_h; ground → object along +x; w
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,59 +84,103 @@ def _faces(scene: Scene) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return cached
 
 
+def _static(scene: Scene) -> dict:
+    """Per-scene constants of `observe` (body ids, geom → environment map), computed once."""
+    st = getattr(scene, "_observe_static", None)
+    if st is None:
+        m = scene.model
+        env = {int(scene.ground_geom): "ground",
+               **{int(g): w for w, g in scene.wall_geoms.items()}}
+        st = {
+            "bodyid": m.geom_bodyid.copy(),
+            "obj_body": int(m.geom_bodyid[scene.object_mesh_geom]),
+            "palm_body": int(m.geom_bodyid[scene.palm_geom]),
+            "env": env,
+            "oq": int(scene.object_qpos[0]), "pq": int(scene.palm_qpos[0]),
+            "od": int(scene.object_dof[0]), "pd": int(scene.palm_dof[0]),
+            "contiguous": bool(np.all(np.diff(scene.object_qpos) == 1)
+                               and np.all(np.diff(scene.palm_qpos) == 1)
+                               and np.all(np.diff(scene.object_dof) == 1)
+                               and np.all(np.diff(scene.palm_dof) == 1)),
+        }
+        scene._observe_static = st  # type: ignore[attr-defined]
+    return st
+
+
 def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> OracleSample:
     """The oracle sample of the scene's current MuJoCo state at sim time `t` [s]."""
-    m, d = scene.model, scene.data
-    opose = scene.object_pose()
-    hpose = scene.palm_pose()
-    ovel = scene.object_velocity()
-    hvel = scene.palm_velocity()
-    V = scene.vertices_in_plane()
-    th = hpose[2]
-    t_h = np.array([np.cos(th), np.sin(th)])
-    n_h = np.array([np.sin(th), -np.cos(th)])
+    d = scene.data
+    st = _static(scene)
+    if st["contiguous"]:
+        qpos, qvel = d.qpos, d.qvel
+        oq, pq, od, pd = st["oq"], st["pq"], st["od"], st["pd"]
+        opose = np.array(qpos[oq:oq + 3])
+        hpose = np.array(qpos[pq:pq + 3])
+        ovel = np.array(qvel[od:od + 3])
+        hvel = np.array(qvel[pd:pd + 3])
+    else:  # pragma: no cover - our scenes always have contiguous planar joints
+        opose, hpose = scene.object_pose(), scene.palm_pose()
+        ovel, hvel = scene.object_velocity(), scene.palm_velocity()
+    co, so = math.cos(opose[2]), math.sin(opose[2])
+    Vo = scene.vertices
+    V = np.column_stack([opose[0] + co * Vo[:, 0] - so * Vo[:, 1],
+                         opose[1] + so * Vo[:, 0] + co * Vo[:, 1]])
+    th = float(hpose[2])
+    ct, sn = math.cos(th), math.sin(th)
+    t_h = np.array([ct, sn])
+    n_h = np.array([sn, -ct])
+    rhx, rhy = float(hpose[0]), float(hpose[1])
     r_h = hpose[:2]
-    obj_body = m.geom_bodyid[scene.object_mesh_geom]
-    palm_body = m.geom_bodyid[scene.palm_geom]
-    env_of_geom = {scene.ground_geom: "ground", **{g: w for w, g in scene.wall_geoms.items()}}
+    obj_body, palm_body, env_of_geom = st["obj_body"], st["palm_body"], st["env"]
+    bodyid = st["bodyid"]
 
-    forces = {name: np.zeros(2) for name in CONTACT_NAMES}
+    fsum = {name: [0.0, 0.0] for name in CONTACT_NAMES}
     hand_torque = 0.0  # torque about the TCP of the palm's forces on the object
-    env_on_hand = np.zeros(3)
+    eh = [0.0, 0.0, 0.0]  # palm against ground / walls: environment on hand (F_x, F_y, τ)
     nc = d.ncon
     if nc:
         # Elliptic cones: efc_force at a contact's address holds (normal, tangent 1, tangent 2)
         # in the contact frame (what mj_contactForce returns); the normal points geom1 → geom2
         # and the force acts on geom2.
-        geoms = np.asarray(d.contact.geom[:nc])
-        addr = np.asarray(d.contact.efc_address[:nc])
-        frames = np.asarray(d.contact.frame[:nc]).reshape(nc, 3, 3)
-        pos = np.asarray(d.contact.pos[:nc])
+        con = d.contact
+        geoms = np.asarray(con.geom[:nc]).tolist()
+        addr = np.asarray(con.efc_address[:nc])
+        frames = np.asarray(con.frame[:nc]).reshape(nc, 3, 3)
+        pos = np.asarray(con.pos[:nc]).tolist()
         valid = addr >= 0
         f_c = np.zeros((nc, 3))
         f_c[valid] = d.efc_force[addr[valid, None] + np.arange(3)]
-        f_world = np.einsum("kij,ki->kj", frames, f_c)
-        bodies = m.geom_bodyid[geoms]
+        f_world = np.einsum("kij,ki->kj", frames, f_c).tolist()
+        valid_l = valid.tolist()
         for i in range(nc):
-            if not valid[i]:
+            if not valid_l[i]:
                 continue
-            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
-            b1, b2 = bodies[i]
-            f_p = np.array([f_world[i, 0], f_world[i, 2]])  # base (x, z) → P (x, y)
+            g1, g2 = geoms[i]
+            b1, b2 = int(bodyid[g1]), int(bodyid[g2])
+            fx, fy = f_world[i][0], f_world[i][2]  # base (x, z) → P (x, y), on geom2
+            px, py = pos[i][0] - rhx, pos[i][2] - rhy
             if obj_body in (b1, b2):
-                on_obj = f_p if b2 == obj_body else -f_p
-                other = g1 if b2 == obj_body else g2
-                if m.geom_bodyid[other] == palm_body:
-                    forces["hand"] += on_obj
-                    dx, dy = pos[i, 0] - r_h[0], pos[i, 2] - r_h[1]
-                    hand_torque += dx * on_obj[1] - dy * on_obj[0]
+                if b1 == obj_body:
+                    fx, fy, other = -fx, -fy, g2
+                else:
+                    other = g1
+                if int(bodyid[other]) == palm_body:
+                    acc = fsum["hand"]
+                    acc[0] += fx
+                    acc[1] += fy
+                    hand_torque += px * fy - py * fx
                 elif other in env_of_geom:
-                    forces[env_of_geom[other]] += on_obj
-            elif palm_body in (b1, b2):  # palm on ground / wall: env on hand
-                on_palm = f_p if b2 == palm_body else -f_p
-                dx, dy = pos[i, 0] - r_h[0], pos[i, 2] - r_h[1]
-                env_on_hand += np.array([on_palm[0], on_palm[1],
-                                         dx * on_palm[1] - dy * on_palm[0]])
+                    acc = fsum[env_of_geom[other]]
+                    acc[0] += fx
+                    acc[1] += fy
+            elif palm_body in (b1, b2):
+                if b1 == palm_body:
+                    fx, fy = -fx, -fy
+                eh[0] += fx
+                eh[1] += fy
+                eh[2] += px * fy - py * fx
+    forces = {name: np.array(v) for name, v in fsum.items()}
+    env_on_hand = np.array(eh)
 
     wrench = np.array([forces["hand"][0], forces["hand"][1], hand_torque])
     env_on_hand -= wrench
@@ -147,7 +192,6 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
     verts = [int(i) for i in np.flatnonzero(on_palm)]
     locs = [V[i] for i in verts]
     FN, FD = _faces(scene)
-    co, so = np.cos(opose[2]), np.sin(opose[2])
     for sgn in (-1.0, 1.0):
         end = r_h + sgn * scene.palm_half_length * t_h
         dp = end - opose[:2]

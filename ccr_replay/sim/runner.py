@@ -104,7 +104,10 @@ class CommandRecord:
 
 @dataclass
 class SimResult:
-    """What `simulate` returns: the log path, the executed commands and the oracle trace."""
+    """What `simulate` returns: the log path, the executed commands and the oracle trace.
+
+    qp_relaxed / qp_failures count control steps whose QP needed relaxing / had no solution.
+    """
 
     path: Path
     fmt: str
@@ -114,6 +117,7 @@ class SimResult:
     messages: int
     wall_time: float = 0.0
     qp_failures: int = 0
+    qp_relaxed: int = 0
     failure: SimFailureError | None = None
 
     def summary(self) -> dict:
@@ -386,7 +390,8 @@ def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
     result = SimResult(path=out, fmt=fmt, duration=min(sim.t, t_end), commands=commands,
                        trace=rec.trace(sim.weight), messages=n_msgs,
                        wall_time=time.perf_counter() - wall0,
-                       qp_failures=sim.controller.failures, failure=failure)
+                       qp_failures=sim.controller.failures,
+                       qp_relaxed=sim.controller.relaxed, failure=failure)
     if sim.camera is not None:
         sim.camera.close()
     if failure is not None:
