@@ -15,8 +15,9 @@ the same steps with plain Python loops; both must agree point for point):
    of all accepted lattice colours so far); accepted ones form the next wave; every point is
    tested once. The running mean is updated after each wave, so that the result does not depend
    on the order of points within a wave.
-4. Boundary: accepted points with at least one in-image 4-neighbour that is not accepted
-   (raster order).
+4. Boundary: accepted points with at least one in-image 4-neighbour outside the blob, i.e.
+   unaccepted and 4-connected through unaccepted points to the lattice border (raster order).
+   The rims of holes (the tag) are not boundary: they are inside a convex object.
 5. Random tests on the full-resolution image: boundary indices = 100 uniform picks, then each
    boundary index 6 times; per test, r ~ U[0, δ) outward (unit vector from the blob centroid —
    the mean of the accepted lattice positions — to the boundary point) and s ~ U[−δ/2, δ/2)
@@ -37,6 +38,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from ccr_replay.vision.errors import VisionError
 from ccr_replay.vision.hull_adapter import fit_hull_px
@@ -158,18 +160,28 @@ def _neighbour_table(nh: int, nw: int) -> np.ndarray:
     return table
 
 
+def _lattice_colours(image: np.ndarray, stride: int) -> tuple[np.ndarray, int, int]:
+    """(nh·nw, 3) float64 BGR colours of the lattice points (raster order), nh, nw."""
+    lat = image[::stride, ::stride]
+    nh, nw = lat.shape[:2]
+    return lat.reshape(-1, 3).astype(np.float64), nh, nw
+
+
 def flood_fill(
-    image: np.ndarray, seeds: np.ndarray, stride: int, distance: float
+    image: np.ndarray,
+    seeds: np.ndarray,
+    stride: int,
+    distance: float,
+    lattice: tuple[np.ndarray, int, int] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Steps 2–3: the wave-by-wave sparse flood fill.
 
+    lattice: `_lattice_colours(image, stride)` when already computed (several seeds).
     Returns (accepted mask over the lattice (nh, nw) bool, seed_accepted (S,) bool,
     final blob mean colour (3,) float64 — NaN when no seed was accepted).
     """
-    lat = image[::stride, ::stride]
-    nh, nw = lat.shape[:2]
+    flat, nh, nw = lattice if lattice is not None else _lattice_colours(image, stride)
     n = nh * nw
-    flat = lat.reshape(-1, 3).astype(np.int64)
     thr2 = float(distance) * float(distance)
     table = _neighbour_table(nh, nw)
     state = np.zeros(n + 1, dtype=np.int8)  # 0 untested, 1 accepted, 2 tested and rejected
@@ -177,7 +189,7 @@ def flood_fill(
     claim = np.empty(n + 1, dtype=np.int64)
     seed_idx = (seeds[:, 1] // stride) * nw + seeds[:, 0] // stride
     seed_col = flat[seed_idx]
-    med = np.median(seed_col.astype(float), axis=0)
+    med = np.median(seed_col, axis=0)
     seed_ok = np.square(seed_col - med).sum(axis=1) <= thr2
     state[seed_idx] = 2
     frontier = seed_idx[seed_ok]
@@ -197,12 +209,13 @@ def flood_fill(
         claim[cand] = order
         cand = cand[claim[cand] == order]
         c = flat[cand]
-        ok = np.square(c - mean).sum(axis=1) <= thr2
+        d = c - mean
+        ok = np.square(d, out=d).sum(axis=1) <= thr2
+        state[cand] = 2 - ok.view(np.int8)  # 1 accepted, 2 rejected
         frontier = cand[ok]
-        state[cand] = 2
         if frontier.size == 0:
             break
-        state[frontier] = 1
+        # integer-valued colours: the float64 sums are exact, in any order
         total = total + c[ok].sum(axis=0)
         count += int(frontier.size)
         mean = total / count
@@ -210,12 +223,20 @@ def flood_fill(
 
 
 def boundary_lattice_points(mask: np.ndarray, stride: int) -> np.ndarray:
-    """Step 4: (B, 2) int accepted lattice points with an unaccepted in-image 4-neighbour."""
+    """Step 4: (B, 2) int accepted lattice points with an in-image 4-neighbour outside the
+    blob — unaccepted and 4-connected through unaccepted points to the lattice border. Holes
+    (the tag, a highlight) are inside a convex object: their rims are not boundary."""
+    labels, n = ndimage.label(~mask)  # 4-connected components of the unaccepted points
+    exterior = np.zeros(n + 1, dtype=bool)
+    for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
+        exterior[edge] = True
+    exterior[0] = False  # label 0: accepted points
+    outside = exterior[labels]
     out = np.zeros_like(mask)
-    out[1:, :] |= ~mask[:-1, :]
-    out[:-1, :] |= ~mask[1:, :]
-    out[:, 1:] |= ~mask[:, :-1]
-    out[:, :-1] |= ~mask[:, 1:]
+    out[1:, :] |= outside[:-1, :]
+    out[:-1, :] |= outside[1:, :]
+    out[:, 1:] |= outside[:, :-1]
+    out[:, :-1] |= outside[:, 1:]
     out &= mask
     i, j = np.nonzero(out)
     return np.column_stack([j * stride, i * stride]).astype(np.int64)
@@ -360,6 +381,7 @@ def run_heuristic(
     touch = params.palm_touch_px * w / params.reference_width_px
     best = None
     first = None
+    lattice = None
     covered: np.ndarray | None = None
     for cand in cands:
         if not _in_image(cand, h, w):
@@ -370,7 +392,11 @@ def run_heuristic(
             if covered[max(i, 0), max(j, 0)]:
                 continue
         seeds = seed_lattice_points((cand[0], cand[1]), (h, w), stride, sp.seed_radius)
-        mask, seed_ok, mean = flood_fill(image, seeds, stride, params.color_distance)
+        if lattice is None:
+            lattice = _lattice_colours(image, stride)
+        mask, seed_ok, mean = flood_fill(
+            image, seeds, stride, params.color_distance, lattice=lattice
+        )
         size = int(mask.sum())
         covered = mask if covered is None else covered | mask
         valid = size >= max(1, params.min_blob_points) and not (

@@ -181,11 +181,27 @@ def reference_heuristic(
         out["failure"] = "occluded"
         return out
 
+    # outside: unaccepted lattice points connected to the lattice border through unaccepted
+    # points (breadth-first search); holes in the blob are not outside
     acc_set = set(accepted)
+    outside = set()
+    queue = []
+    for i in range(nh):
+        for j in range(nw):
+            if (i in (0, nh - 1) or j in (0, nw - 1)) and (i, j) not in acc_set:
+                outside.add((i, j))
+                queue.append((i, j))
+    while queue:
+        i, j = queue.pop()
+        for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
+            p = (ni, nj)
+            if 0 <= ni < nh and 0 <= nj < nw and p not in acc_set and p not in outside:
+                outside.add(p)
+                queue.append(p)
     boundary = []
     for i, j in accepted:
         for ni, nj in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
-            if 0 <= ni < nh and 0 <= nj < nw and (ni, nj) not in acc_set:
+            if 0 <= ni < nh and 0 <= nj < nw and (ni, nj) in outside:
                 boundary.append((j * stride, i * stride))
                 break
     out["boundary_points"] = boundary
