@@ -22,9 +22,11 @@ Normalised convention (every `TagDetection` of this package):
   official bit pattern of tag 0 (tag36h11 codeword 0x0000000d7e00984b and the AprilTag 3
   bit layout, public facts of the AprilTag family) and the corners are re-indexed accordingly.
 
-`corner_frame="opencv-texture"` instead names the corners in the frame of the upright image of
-the installed OpenCV's `generateImageMarker` (for scenes whose tag textures were made with it and
-placed as if that image were upright).
+`corner_frame="opencv-texture"` (the default, see `DetectorParams`) instead names the corners in
+the frame of the upright image of the installed OpenCV's `generateImageMarker` (scenes whose tag
+textures were made with it and placed as if that image were upright: our simulator). The
+corner order and pixel convention stay the same; only which printed corner is "bottom-left"
+changes.
 """
 
 from __future__ import annotations
@@ -73,7 +75,11 @@ class DetectorParams:
         pupil_quad_sigma: pupil `quad_sigma` [px] (Gaussian blur before quad detection).
         pupil_decode_sharpening: pupil `decode_sharpening`.
         max_hamming: reject pupil decodes with more corrected bits than this.
-        corner_frame: "official" AprilTag tag frame (default) or "opencv-texture" (see module).
+        corner_frame: "opencv-texture" (default: the frame of the upright
+            `cv2.aruco.generateImageMarker` image, which is how our simulator textures its tags —
+            checked on the fixture logs: θ_o is off by 180° with "official") or "official"
+            (tags printed from the AprilTag project's images, e.g. the pbal set-up; the CLI's
+            `--tag-frame auto` picks it for non-sim profiles).
     """
 
     backend: Backend = "opencv"
@@ -83,7 +89,7 @@ class DetectorParams:
     pupil_quad_sigma: float = 0.0
     pupil_decode_sharpening: float = 0.25
     max_hamming: int = 1
-    corner_frame: Literal["official", "opencv-texture"] = "official"
+    corner_frame: Literal["official", "opencv-texture"] = "opencv-texture"
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ textured background, with supersampling (anti-aliasing), optional plumb-bob dist
 
 A marker is placed by its *tag pose in P*: (x, y, θ) of the tag centre in the plane z_P = z,
 tag x axis = the printed tag's right, tag y axis = the printed tag's up (the tag faces +z_P,
-i.e. the camera); the tag frame is the official AprilTag one (see `detection`). The tag size
+i.e. the camera); the tag frame is chosen by `render_tags(tag_frame=...)`. The tag size
 is the side of the black square [m] (AprilTag convention).
 """
 
@@ -81,12 +81,14 @@ def tag_corners_in_plane(tag: SyntheticTag) -> np.ndarray:
     return np.column_stack([xy, np.full(4, tag.z)])
 
 
-def _marker_texture(tag_id: int, px_per_cell: int, quiet_cells: int) -> tuple[np.ndarray, int]:
+def _marker_texture(tag_id: int, px_per_cell: int, quiet_cells: int,
+                    tag_frame: str = "opencv-texture") -> tuple[np.ndarray, int]:
     side = _TAG36H11_CELLS * px_per_cell
     dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_APRILTAG_36h11)
     marker = cv2.aruco.generateImageMarker(dictionary, tag_id, side, borderBits=1)
-    # OpenCV's image is the official tag rotated by k·90° (see detection): render the official.
-    marker = np.ascontiguousarray(np.rot90(marker, opencv_rotation_steps()))
+    if tag_frame == "official":
+        # OpenCV's image is the official tag rotated by k·90° (see detection)
+        marker = np.ascontiguousarray(np.rot90(marker, opencv_rotation_steps()))
     q = quiet_cells * px_per_cell
     tex = np.full((side + 2 * q, side + 2 * q), 255, np.uint8)
     tex[q : q + side, q : q + side] = marker
@@ -121,11 +123,14 @@ def render_tags(
     px_per_cell: int = 24,
     quiet_cells: int = 1,
     faces: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None,
+    tag_frame: str = "opencv-texture",
 ) -> np.ndarray:
     """Render a BGR uint8 frame of the given tags (and optional coloured planar polygons).
 
     `faces`: list of (polygon (N, 3) in P [m], BGR colour) drawn before the tags (e.g. the
-    object's coloured front face). Distortion from `camera.D` is applied by remapping.
+    object's coloured front face). `tag_frame`: which upright image the tag pose refers to —
+    "opencv-texture" (OpenCV's generated image, as our simulator) or "official".
+    Distortion from `camera.D` is applied by remapping.
     """
     rng = np.random.default_rng(seed)
     W, H, S = camera.width, camera.height, supersample
@@ -152,7 +157,7 @@ def render_tags(
         cv2.fillPoly(ideal, [np.round(uv * 16).astype(np.int32)], colour, cv2.LINE_AA, shift=4)
 
     for tag in tags:
-        tex, q = _marker_texture(tag.tag_id, px_per_cell, quiet_cells)
+        tex, q = _marker_texture(tag.tag_id, px_per_cell, quiet_cells, tag_frame)
         side_px = _TAG36H11_CELLS * px_per_cell
         if tag.occlude_fraction > 0:
             cut = round(tex.shape[1] * (1 - tag.occlude_fraction))

@@ -98,10 +98,15 @@ def test_backends_agree_below_half_a_pixel_with_distortion():
 
 
 def test_opencv_texture_frame_rotates_the_order(frames):
-    img, _ = frames[0]
+    x, y, th = POSES[0]
+    tag = SyntheticTag(5, 0.035, x, y, th, 0.03)
+    img = render_tags(CAM, T, [tag], seed=3, tag_frame="official")
+    truth = CAM.project_from_plane(tag_corners_in_plane(tag), T)
     off = make_detector(DetectorParams(corner_frame="official")).detect(img)[0].corners
     tex = make_detector(DetectorParams(corner_frame="opencv-texture")).detect(img)[0].corners
     assert np.allclose(np.roll(tex, opencv_rotation_steps(), axis=0), off)
+    # an officially printed tag is read right with corner_frame="official"
+    assert np.max(np.linalg.norm(off - truth, axis=1)) < 1.2
     tex_p = make_detector(DetectorParams(backend="pupil", corner_frame="opencv-texture"))
     assert np.allclose(tex_p.detect(img)[0].corners, tex, atol=0.5)
 
