@@ -115,13 +115,14 @@ def _prism_mask(proj: _Projector, V: np.ndarray, half_t: float, shape: tuple[int
 
 
 def _colour_mask(img: np.ndarray, rgb: tuple[int, int, int]) -> np.ndarray:
-    """Pixels whose chromaticity is that of the face colour (shading-invariant), filled."""
-    f = img.astype(np.float32) + 1.0
-    chroma = f / f.sum(axis=2, keepdims=True)
-    ref = np.array(rgb[::-1], np.float32) + 1.0
-    ref /= ref.sum()
-    m = (np.linalg.norm(chroma - ref, axis=2) < 0.07).astype(np.uint8)
-    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    """Pixels of the face's hue (±12°, circular; shading changes value, not hue), saturated and
+    not dark; closed and filled (the tag inside the face is part of the silhouette)."""
+    hsv = cv2.cvtColor(img, cv2.COLOR_BGR2HSV_FULL).astype(np.int16)  # hue 0..255
+    ref = cv2.cvtColor(np.uint8([[rgb[::-1]]]), cv2.COLOR_BGR2HSV_FULL)[0, 0].astype(np.int16)
+    dh = np.abs(hsv[..., 0] - ref[0])
+    dh = np.minimum(dh, 256 - dh)
+    m = ((dh <= 9) & (hsv[..., 1] >= 90) & (hsv[..., 2] >= 40)).astype(np.uint8)
+    m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
     contours, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     out = np.zeros_like(m)
     if contours:
@@ -227,7 +228,11 @@ def test_tags_detected_in_90_percent_of_frames(row: dict) -> None:
     log = open_log(DATASETS / row["file"])
     det = _detector()
     n = obj = palm = 0
-    for frame in log.frames():
+    frames = list(log.frames())
+    assert len(frames) >= 0.9 * 30 * row["duration_s"]
+    # every third frame (a systematic sample of ~130-150 frames keeps the test fast; a 90% rate
+    # measured on it has a binomial standard error of ~2.5%)
+    for frame in frames[::3]:
         img = frame.image()
         assert img.shape == (480, 640, 3)
         _, ids, _ = det.detectMarkers(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))
@@ -235,7 +240,6 @@ def test_tags_detected_in_90_percent_of_frames(row: dict) -> None:
         n += 1
         obj += tag_id in found
         palm += PALM_TAG_ID in found
-    assert n >= 0.9 * 30 * row["duration_s"]
     assert obj / n >= 0.90, f"object tag {tag_id} in {obj}/{n} frames"
     assert palm / n >= 0.90, f"palm tag in {palm}/{n} frames"
 
