@@ -37,7 +37,9 @@ from ccr_replay.friction.params import GroundConeParams
 from ccr_replay.model.hull import (
     HullStages,
     OnlineHullEstimator,
+    clip_polygon,
     exact_hull,
+    polygon_area,
     polygon_halfplanes,
 )
 
@@ -132,6 +134,9 @@ class GroundConeEstimator:
     """Streaming ground-cone estimate: `add(f_x, f_y)` per in-contact sample [N, P frame].
 
     The polygon is rebuilt every `rebuild_every` fed samples; `cone` is the latest estimate.
+    A rebuild whose App. A estimate has more than `max_outside_fraction` of its area outside
+    the internal polygon (the filtered supporting lines) is refused (counted in `rejected`) and
+    the previous cone kept — our addition, for conservatism (DESIGN §6 has no such gate).
     Between rebuilds the points wait in a buffer of at most `rebuild_every` samples and are fed
     to the filters in one batch (`add_many`, same boundaries as one by one) just before the
     rebuild: the cone only changes at rebuilds, so nothing observable differs, and memory stays
@@ -144,6 +149,8 @@ class GroundConeEstimator:
         self.n_samples = 0
         self.cone = _cone_from(None, None, self.params.mu_prior, 0)
         self._pending: list[tuple[float, float]] = []
+        self.rejected = 0
+        self.last_outside_fraction = math.nan
 
     def add(self, f_x: float, f_y: float) -> bool:
         """Feed one hand force; returns True when this sample triggered a rebuild."""
@@ -169,9 +176,20 @@ class GroundConeEstimator:
 
     def rebuild(self) -> GroundCone:
         """Rebuild the polygon now (normally automatic every `rebuild_every` samples)."""
-        est = self.stages().estimate
+        stages = self.stages()
+        est = stages.estimate
         if est is None:
             # keep the previous polygon: a rebuild that fails must not widen the cone
+            return self.cone
+        # the kept edges' intersection may reach far past the data (App. A: "the original
+        # polygon may not entirely contain the final estimate"); the internal polygon lies
+        # inside the data's hull (b_j never exceeds the largest q_j seen), so measure the
+        # estimate against it and refuse a rebuild that sticks out too much
+        inside = clip_polygon(est.vertices, stages.internal.normals, stages.internal.offsets)
+        outside = 1.0 - (polygon_area(inside) / est.area() if len(inside) >= 3 else 0.0)
+        self.last_outside_fraction = outside
+        if outside > self.params.max_outside_fraction:
+            self.rejected += 1
             return self.cone
         vertices, normals, offsets = est.vertices, est.normals, est.offsets
         if self.params.include_origin and np.any(offsets < 0.0):

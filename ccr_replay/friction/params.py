@@ -61,6 +61,9 @@ class GroundConeParams:
         (ground contact) bound [rad] (10°).
     mu_prior: μ_g used before the first polygon, as |F_x| ≤ μ_g·(−F_y) (the object's weight,
         unknown, is left out, which is conservative) [-].
+    max_outside_fraction: refuse a rebuild whose estimate has more than this fraction of its
+        area outside the App. A internal polygon, i.e. beyond the data [-] (our addition; 1.0
+        disables it and reproduces the reference).
     """
 
     hull: HullParams = field(default_factory=HullParams)
@@ -69,6 +72,7 @@ class GroundConeParams:
     rebuild_every: int = 100
     liftoff_half_width: float = math.radians(10.0)
     mu_prior: float = 0.3
+    max_outside_fraction: float = 0.05
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,10 @@ Keys of the result (JSON-ready; None where undefined):
   P(est stick | true stick), slide_called_stick_rate P(est stick | true slide), and DESIGN §9's
   conservative rate P(true slide | est stick) = 1 − precision.
 - wall_detection: {"precision", "recall", "n_true", "n_estimated"} pooled over both walls, when
-  the oracle has any wall contact or the estimator reports any; else None.
+  the oracle has any wall contact or the estimator reports any; else None. A true wall contact
+  is an oracle wall mode other than "none" whose normal force exceeds `wall_force_min` (0 N:
+  a wall that touches without load cannot show in any wrench); `wall_touching` counts the
+  oracle rows in touch regardless of force.
 """
 
 from __future__ import annotations
@@ -88,7 +91,7 @@ def _associate(t_est: np.ndarray, t_or: np.ndarray, tolerance: float) -> np.ndar
 
 
 def score_against_oracle(
-    run: FrictionRun, oracle: pd.DataFrame, tolerance: float = 0.01
+    run: FrictionRun, oracle: pd.DataFrame, tolerance: float = 0.01, wall_force_min: float = 0.0
 ) -> dict[str, Any]:
     """The friction metrics of the module docstring for `run` against `oracle`."""
     need = ["t", "mu_hand", "mu_ground", "mass", "hand_mode", "ground_mode"]
@@ -150,11 +153,18 @@ def score_against_oracle(
     }
 
     true_w, est_w = [], []
+    touching = 0
     for side in ("left", "right"):
         col = f"wall_{side}_mode"
         if col in rows.columns:
-            true_w.append(rows[col].to_numpy().astype(str) != "none")
+            touch = rows[col].to_numpy().astype(str) != "none"
+            touching += int(touch.sum())
+            fcol = f"wall_{side}_f_normal"
+            if fcol in rows.columns:
+                touch = touch & (rows[fcol].to_numpy(dtype=float) > wall_force_min)
+            true_w.append(touch)
             est_w.append(est[f"wall_{side}"].to_numpy(dtype=bool))
+    out["wall_touching"] = touching
     if true_w:
         tw = np.concatenate(true_w)
         ew = np.concatenate(est_w)
