@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -16,7 +15,20 @@ from ccr_replay.sim import SimError, SimFailureError, load_scenario, simulate
 SCENARIOS = Path(__file__).resolve().parents[1] / "unit" / "sim" / "scenarios"
 PIVOT = SCENARIOS / "test_pivot.toml"
 TOPPLE = SCENARIOS / "test_topple.toml"
-CLI = [sys.executable, "-c", "from ccr_replay_cli.main import run; run()"]
+
+
+def _cli(monkeypatch, capsys, *args: str) -> tuple[int, str, str]:
+    """Run the real console-script entry point in-process; (exit code, stdout, stderr)."""
+    from ccr_replay_cli.main import run
+
+    monkeypatch.setattr(sys, "argv", ["ccr-replay", *args])
+    code = 0
+    try:
+        run()
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
 
 
 def _messages(path: Path) -> list[tuple[str, int, int, bytes]]:
@@ -77,26 +89,12 @@ def test_refuses_existing_output(tmp_path):
     assert out.read_bytes() == b"keep me"
 
 
-def test_cli_simulate_writes_log_and_summary(tmp_path):
+def test_cli_simulate_writes_log_and_summary(tmp_path, monkeypatch, capsys):
     out, summ = tmp_path / "p.mcap", tmp_path / "s.json"
-    proc = subprocess.run(
-        [
-            *CLI,
-            "simulate",
-            str(PIVOT),
-            "-o",
-            str(out),
-            "--duration",
-            "0.6",
-            "--summary-json",
-            str(summ),
-            "--quiet",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stderr
+    code, stdout, err = _cli(monkeypatch, capsys, "simulate", str(PIVOT), "-o", str(out),
+                             "--duration", "0.6", "--summary-json", str(summ), "--quiet")
+    assert code == 0, err
+    assert f"wrote {out}" in stdout
     data = json.loads(summ.read_text())
     assert set(data) == {"commands", "sticking_drift_m"}
     (cmd,) = data["commands"]  # the pivot started at 0.5 s and was cut at 0.6 s
@@ -106,31 +104,23 @@ def test_cli_simulate_writes_log_and_summary(tmp_path):
     assert set(data["sticking_drift_m"]["pivot"]) == {"ground", "hand"}
 
 
-def test_cli_failure_is_one_line_exit_2(tmp_path):
+def test_cli_failure_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
     out = tmp_path / "t.mcap"
-    proc = subprocess.run(
-        [*CLI, "simulate", str(TOPPLE), "-o", str(out), "--quiet"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
+    code, _out, err = _cli(monkeypatch, capsys, "simulate", str(TOPPLE), "-o", str(out),
+                           "--quiet")
+    assert code == 2
+    lines = err.strip().splitlines()
     assert len(lines) == 1 and "'jog'" in lines[0] and "t = " in lines[0]
-    assert "Traceback" not in proc.stderr
+    assert "Traceback" not in err
     assert out.exists()
 
 
-def test_cli_bad_scenario_key(tmp_path):
+def test_cli_bad_scenario_key(tmp_path, monkeypatch, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text(PIVOT.read_text().replace("mu_hand = 0.5", "mu_hands = 0.5"))
-    proc = subprocess.run(
-        [*CLI, "simulate", str(bad), "-o", str(tmp_path / "o.mcap")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 2
-    assert "mu_hands" in proc.stderr and str(bad) in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
+    code, _out, err = _cli(monkeypatch, capsys, "simulate", str(bad), "-o",
+                           str(tmp_path / "o.mcap"))
+    assert code == 2
+    assert "mu_hands" in err and str(bad) in err
+    assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o.mcap").exists()
