@@ -14,6 +14,7 @@ import dataclasses
 import heapq
 import itertools
 import math
+import zlib
 from collections import deque
 from collections.abc import Collection, Iterator
 from pathlib import Path
@@ -32,6 +33,7 @@ from ccr_replay.io.errors import (
 from ccr_replay.io.images import image_decoder
 from ccr_replay.io.msgaccess import array, field, quat, stamp_seconds, vec3
 from ccr_replay.io.planar import (
+    PlanarProjector,
     WrenchChain,
     hand_components_to_plane,
     project_poses,
@@ -211,7 +213,7 @@ class PlanarLog:
         zero_stamp = dict.fromkeys(topics, 0)
         for topic, t_ns, raw in self.source.iter_raw(topics):
             counts[topic] += 1
-            key = (t_ns, hash(bytes(raw)))
+            key = (t_ns, len(raw), zlib.crc32(raw))
             if key in recent[topic]:
                 dups[topic] += 1
                 continue
@@ -579,9 +581,10 @@ class PlanarLog:
         emitted_t = -math.inf
         frame_k = 0
 
+        proj = PlanarProjector(self.profile, T_pp, self._chain(), self._wrench_bias())
+
         def wrench_sample(t, arr, theta):
-            out = self._wrench_to_plane(arr[None, :], np.array([theta]))[0]
-            return WrenchSample(t, *map(float, out))
+            return WrenchSample(t, *proj.wrench(arr[:3], arr[3:], theta))
 
         def theta_at(t):
             th = recent_poses[0][1]
@@ -598,16 +601,14 @@ class PlanarLog:
                 if not _finite(t, *row):
                     n_bad["pose"] += 1
                     continue
-                x, y, th = project_poses(
-                    np.array([row[:3]]), np.array([row[3:]]), T_pp, self.profile
-                )[0]
+                x, y, th = proj.pose(row[:3], row[3:])
                 recent_poses.append((t, th))
                 items.append(PoseSample(t, float(x), float(y), float(th)))
                 for tw, arr in pending:
                     items.append(wrench_sample(tw, arr, th))
                 pending.clear()
             elif role == "wrench":
-                arr = np.array((*vec3(msg.wrench.force), *vec3(msg.wrench.torque)))
+                arr = (*vec3(msg.wrench.force), *vec3(msg.wrench.torque))
                 if not _finite(t, *arr):
                     n_bad["wrench"] += 1
                     continue

@@ -7,6 +7,7 @@ exerts on the object, torque about the TCP, about z_P.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,6 +16,7 @@ from ccr_replay.io.profile import Profile
 from ccr_replay.io.tf import make_transform, quat_to_matrix
 
 __all__ = [
+    "PlanarProjector",
     "WrenchChain",
     "axis_vector",
     "hand_components_to_plane",
@@ -134,3 +136,78 @@ def hand_components_to_plane(on_hand: np.ndarray, theta_h) -> np.ndarray:
     fx = fn * s + ft * c
     fy = -fn * c + ft * s
     return np.column_stack([fx, fy, tau, fn, ft])
+
+
+def _quat_rows(x: float, y: float, z: float, w: float) -> tuple[tuple[float, ...], ...]:
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if n == 0.0:
+        return ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return (
+        (1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)),
+        (2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
+        (2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)),
+    )
+
+
+class PlanarProjector:
+    """Per-sample (scalar, pure Python) twin of `project_poses` and the wrench pipeline, for
+    the streaming path where numpy's per-call overhead would dominate. Same conventions and
+    results (to rounding) as the vectorised functions."""
+
+    def __init__(
+        self, profile: Profile, T_plane_poseframe: np.ndarray, chain: WrenchChain, bias
+    ) -> None:
+        T_tcp = make_transform(
+            profile.hand.tcp_in_pose.translation, profile.hand.tcp_in_pose.rotation
+        )
+        self._Rpp = T_plane_poseframe[:2, :3].tolist()  # only the x, y rows of P are needed
+        self._tpp = T_plane_poseframe[:2, 3].tolist()
+        self._ptcp = T_tcp[:3, 3].tolist()
+        n_tcp = T_tcp[:3, :3] @ axis_vector(profile.hand.normal_axis)
+        t_tcp = T_tcp[:3, :3] @ axis_vector(profile.hand.tangent_axis)
+        self._n, self._t = n_tcp.tolist(), t_tcp.tolist()
+        z = np.cross(chain.n_axis, chain.t_axis)
+        # on-hand components as linear maps of (f, m) in the sensor frame:
+        # F_n = s n·R f, F_t = s t·R f, tau = s z·(R m + p × R f) = s (R^T z)·m + s (z × p)·R f
+        s = chain.sign
+        self._fn = (s * (chain.n_axis @ chain.R)).tolist()
+        self._ft = (s * (chain.t_axis @ chain.R)).tolist()
+        self._tm = (s * (z @ chain.R)).tolist()
+        self._tf = (s * (np.cross(z, chain.p) @ chain.R)).tolist()
+        w = profile.wrench
+        self._mg, self._com = w.hand_mass * w.gravity, w.hand_com
+        self._bias = [float(b) for b in bias]
+
+    def pose(self, pos, q) -> tuple[float, float, float]:
+        """(x_h, y_h, θ_h) in P of one pose (position [m], quaternion xyzw)."""
+        R = _quat_rows(*q)
+        p = [pos[i] + sum(R[i][j] * self._ptcp[j] for j in range(3)) for i in range(3)]
+        A = self._Rpp
+        x = A[0][0] * p[0] + A[0][1] * p[1] + A[0][2] * p[2] + self._tpp[0]
+        y = A[1][0] * p[0] + A[1][1] * p[1] + A[1][2] * p[2] + self._tpp[1]
+        rn = [sum(R[i][j] * self._n[j] for j in range(3)) for i in range(3)]
+        rt = [sum(R[i][j] * self._t[j] for j in range(3)) for i in range(3)]
+        nx = sum(A[0][i] * rn[i] for i in range(3))
+        ny = sum(A[1][i] * rn[i] for i in range(3))
+        tx = sum(A[0][i] * rt[i] for i in range(3))
+        ty = sum(A[1][i] * rt[i] for i in range(3))
+        th = math.atan2(nx + ty, tx - ny)
+        return x, y, (math.pi if th == -math.pi else th)
+
+    def wrench(self, f, m, theta: float) -> tuple[float, float, float, float, float]:
+        """(f_x, f_y, tau, f_normal, f_tangent) of one sensor sample at hand angle θ_h."""
+        hn = sum(a * b for a, b in zip(self._fn, f, strict=True))
+        ht = sum(a * b for a, b in zip(self._ft, f, strict=True))
+        tau = sum(a * b for a, b in zip(self._tm, m, strict=True)) + sum(
+            a * b for a, b in zip(self._tf, f, strict=True)
+        )
+        s, c = math.sin(theta), math.cos(theta)
+        if self._mg:
+            wn, wt = self._mg * c, -self._mg * s
+            hn, ht = hn - wn, ht - wt
+            tau -= self._com[0] * wt - self._com[1] * wn
+        fn = -(hn - self._bias[0])
+        ft = -(ht - self._bias[1])
+        tq = -(tau - self._bias[2])
+        return fn * s + ft * c, -fn * c + ft * s, tq, fn, ft
