@@ -94,6 +94,7 @@ class PipelineParams:
     cache_dir: the cache folder; "" = `$CCR_REPLAY_CACHE` or `~/.cache/ccr-replay`.
     report: build report.html, report.pdf and figures/ (false: a metrics-only archive, for
         regression suites and batches; `ccr-replay report` can add the report later).
+    vision_every: run the vision heuristic on every n-th camera frame only [-].
     """
 
     profile: str = "sim"
@@ -108,6 +109,7 @@ class PipelineParams:
     detection_cache: bool = True
     cache_dir: str = ""
     report: bool = True
+    vision_every: int = 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -228,6 +230,7 @@ class StageContext:
     duration: float
     profile: str
     detection_cache: Any = None
+    vision_every: int = 1
 
 
 @dataclasses.dataclass
@@ -469,7 +472,8 @@ def _vision_build(params: Any, ctx: StageContext) -> Stage:
 
     if ctx.camera_in_plane is None:
         raise _StageSkipped("no camera pose (T_P←camera) in /tf_static or the profile")
-    stage: Stage = VisionStage(params, ctx.camera_info, ctx.camera_in_plane)
+    stage: Stage = VisionStage(params, ctx.camera_info, ctx.camera_in_plane,
+                               every=ctx.vision_every)
     return stage
 
 
@@ -767,7 +771,7 @@ def run_pipeline(
     ctx = StageContext(camera_info=cam_info,
                        camera_in_plane=None if cam_T is None else np.asarray(cam_T, float),
                        shape=pp.shape, duration=duration, profile=pp.profile,
-                       detection_cache=det_cache)
+                       detection_cache=det_cache, vision_every=pp.vision_every)
     stage_status: dict[str, dict[str, Any]] = {}
     stages: list[tuple[StageSpec, Stage]] = []
     notes: list[str] = []

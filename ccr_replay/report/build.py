@@ -36,6 +36,7 @@ __all__ = ["ReportOutputs", "Section", "Table", "build_report", "build_sections"
 
 _DPI = 110
 _CONTACTS = ("hand", "ground", "wall_left", "wall_right")
+_ACTIVE_LABELS = ("stick", "slide_positive", "slide_negative", "point", "flush")
 
 
 @dataclasses.dataclass
@@ -224,8 +225,20 @@ def _timeline_section(arc: Archive) -> Section:
                   "the estimates. Blank: no value at that time.")
     cols = list(ts.columns)
     srcs = [s for s in ("gt", "oracle", "fr", "kin", "vis") if s in _sources(cols)]
+    def active(c: str) -> bool:  # a contact that some source sees at some time
+        for s in srcs:
+            for kind in ("mode", "geometry"):
+                col = f"{s}_{c}_{kind}"
+                if col in cols and ts[col].isin(_ACTIVE_LABELS).any():
+                    return True
+        return False
+
+    contacts = [c for c in _CONTACTS if active(c)]
+    quiet = [c for c in _CONTACTS if c not in contacts]
+    if quiet:
+        sec.missing.append(f"never in contact in any source: {', '.join(quiet)}")
     for kind in ("mode", "geometry"):
-        rows = [(f"{c} · {s}", f"{s}_{c}_{kind}") for c in _CONTACTS for s in srcs
+        rows = [(f"{c} · {s}", f"{s}_{c}_{kind}") for c in contacts for s in srcs
                 if f"{s}_{c}_{kind}" in cols]
         fig = figs.timeline_figure(ts, rows, kind, res.get("commands") or [])
         if fig is not None:

@@ -143,11 +143,11 @@ def write_scripted_log(
             T0_NS,
             T["tf2_msgs/msg/TFMessage"](transforms=[tf]),
         )
-        n = int(round(DURATION * rate))
+        n = round(DURATION * rate)
         phase_i = -1
         for k in range(n):
             t = k / rate
-            t_ns = T0_NS + int(round(t * 1e9))
+            t_ns = T0_NS + round(t * 1e9)
             # commands on phase change
             cur = next(i for i, p in enumerate(PHASES) if p.t0 <= t < p.t1)
             if cur != phase_i:
@@ -191,7 +191,7 @@ def write_scripted_log(
                     t_ns,
                     _sim_state(T, t_ns, state_at(t), PHASES[cur].primitive),
                 )
-        last = T0_NS + int(round(DURATION * 1e9))
+        last = T0_NS + round(DURATION * 1e9)
         if PHASES[phase_i].primitive:
             w.write(
                 "/ccr/command",
