@@ -291,10 +291,12 @@ class Simulation:
         tgt = np.clip(tgt, hand - lim, hand + lim)
         self.scene.set_target(tgt)
 
-    def advance(self) -> None:
-        """Advance the physics by one tick."""
-        mujoco.mj_step(self.scene.model, self.scene.data, nstep=self.tick)
-        self.steps += self.tick
+    def advance(self, nstep: int | None = None) -> None:
+        """Advance the physics by one tick (or by `nstep` physics steps)."""
+        n = self.tick if nstep is None else int(nstep)
+        if n > 0:
+            mujoco.mj_step(self.scene.model, self.scene.data, nstep=n)
+            self.steps += n
 
 
 def _drifts(trace_rows: _Recorder, i0: int, i1: int, names: tuple[str, ...]) -> dict[str, float]:
@@ -400,6 +402,17 @@ def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
     return result
 
 
+def _capture(sim: Simulation, w: LogWriter) -> None:
+    """Render one camera frame now; write it (unless dropped) and its camera info."""
+    jpeg = sim.camera.capture(sim.scene.data)
+    ns = sim.clock.start_ns + round(sim.t * 1e9)
+    if jpeg is not None:
+        w.write("/ccr/camera/image/compressed", "sensor_msgs/msg/CompressedImage", ns,
+                msgs.compressed_image_msg(ns, jpeg))
+    w.write("/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", ns,
+            msgs.camera_info_msg(ns, sim.camera.camera_info_fields()))
+
+
 def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRecord],
          t_end: float, progress: Callable[[float, float], None] | None) -> None:
     sc = sim.sc
@@ -464,8 +477,17 @@ def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRe
     ns = sim.clock.start_ns
     begin(0)
     last_progress = -1.0
+    cam_frame = 0
+    cam_step = 0  # physics step of the next camera frame (frame k at k / rate, to 0.5 ms)
     while True:
-        sim.advance()
+        next_tick = sim.steps + sim.tick
+        while sim.camera is not None and cam_step <= next_tick \
+                and cam_step * sim.dt <= t_end + 1e-9:
+            sim.advance(cam_step - sim.steps)
+            _capture(sim, w)
+            cam_frame += 1
+            cam_step = round(cam_frame / (sim.camera.rate_hz * sim.dt))
+        sim.advance(next_tick - sim.steps)
         t = sim.t
         if t > t_end + 1e-9:
             break
@@ -504,17 +526,6 @@ def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRe
             ctl = sim.controller
             fail_state["theta_ref"] = ctl.theta0 + ctl.reference(t - t0) * ctl.d_theta
             _check_failure(sim, o, fail_state, spec, idx)
-        if sim.camera is not None:
-            k_frame = getattr(sim, "_next_frame", 0)
-            if t + 1e-9 >= k_frame / sim.camera.rate_hz:
-                sim._next_frame = k_frame + 1
-                jpeg = sim.camera.capture(sim.scene.data)
-                ns_c = sim.clock.start_ns + round(t * 1e9)
-                if jpeg is not None:
-                    w.write("/ccr/camera/image/compressed", "sensor_msgs/msg/CompressedImage",
-                            ns_c, msgs.compressed_image_msg(ns_c, jpeg))
-                w.write("/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", ns_c,
-                        msgs.camera_info_msg(ns_c, sim.camera.camera_info_fields()))
         if progress is not None and t - last_progress >= 0.1:
             last_progress = t
             progress(t, t_end)
