@@ -36,6 +36,8 @@ __all__ = ["ReportOutputs", "Section", "Table", "build_report", "build_sections"
 
 _DPI = 110
 _CONTACTS = ("hand", "ground", "wall_left", "wall_right")
+_SHORT = {"gt": "GT", "oracle": "oracle", "fr": "friction", "vis": "vision",
+          "kin": "kinematics"}
 _ACTIVE_LABELS = ("stick", "slide_positive", "slide_negative", "point", "flush")
 
 
@@ -168,6 +170,10 @@ def _traces_section(arc: Archive) -> Section:
     if not ests:
         sec.missing.append("no kinematic or vision estimate in this run (those stages were not "
                            "enabled or are not available yet): truth traces only")
+    if truth is not None and ests:
+        fig = figs.error_boxplot_figure(ts, [(e, truth) for e in ests])
+        if fig is not None:
+            sec.figures.append(("error_boxplot", fig))
     scores = (res.get("metrics") or {}).get("scores") or {}
     for key, sc in scores.items():
         cand = key.split("_vs_")[0]
@@ -260,8 +266,11 @@ def _confusion_section(arc: Archive) -> Section:
         for pair, sc in scores.items():
             cand, ref = pair.split("_vs_")
             for contact, d in (sc.get(key) or {}).items():
-                items.append((f"{contact} {kind}: {figs.source_name(cand)} vs "
-                              f"{figs.source_name(ref)}", d))
+                m = np.asarray(d["matrix"])
+                if m.sum() == m[0, 0]:  # only (none, none): a contact nobody ever sees
+                    continue
+                items.append((f"{contact} {kind}: {_SHORT.get(cand, cand)} vs "
+                              f"{_SHORT.get(ref, ref)}", d))
         fig = figs.confusion_figure(items)
         if fig is not None:
             sec.figures.append((f"confusion_{kind}", fig))
@@ -295,6 +304,9 @@ def _gt_accuracy_section(arc: Archive) -> Section:
     fig = figs.gt_accuracy_figure(ts)
     if fig is not None:
         sec.figures.append(("gt_accuracy", fig))
+    fig = figs.error_boxplot_figure(ts, [("gt", "oracle")])
+    if fig is not None:
+        sec.figures.append(("gt_error_boxplot", fig))
     sc = ((res.get("metrics") or {}).get("scores") or {}).get("gt_vs_oracle") or {}
     t = _stats_table("|GT − oracle|", sc.get("errors") or {})
     if t:

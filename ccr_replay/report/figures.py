@@ -21,6 +21,7 @@ __all__ = [
     "GEOMETRY_COLOURS",
     "MODE_COLOURS",
     "confusion_figure",
+    "error_boxplot_figure",
     "frames_figure",
     "gt_accuracy_figure",
     "project_plane_points",
@@ -233,6 +234,44 @@ def gt_accuracy_figure(ts: pd.DataFrame) -> Figure | None:
         ax.grid(alpha=0.3)
     axes[0].set_title("ground truth − oracle", fontsize=9)
     axes[-1].set_xlabel("t [s]")
+    return fig
+
+
+def error_boxplot_figure(
+    ts: pd.DataFrame, pairs: Sequence[tuple[str, str]]
+) -> Figure | None:
+    """Fig. 5-3b: box plots of |candidate − reference| per quantity, one box per pair.
+
+    Median blue, box 25–75 %, whiskers 1.5 × IQR, outliers not drawn (as in the thesis).
+    """
+    panels = []
+    for q, label, scale, _ in _TRACE_QUANTITIES:
+        data, names = [], []
+        for cand, ref in pairs:
+            c, r = f"{cand}_{q}", f"{ref}_{q}"
+            if c in ts.columns and r in ts.columns:
+                e = ts[c].to_numpy(float) - ts[r].to_numpy(float)
+                if q == "theta_o":
+                    e = np.mod(e + np.pi, 2 * np.pi) - np.pi
+                e = np.abs(e[np.isfinite(e)]) * scale
+                if e.size:
+                    data.append(e)
+                    names.append(f"{cand} vs {ref}")
+        if data:
+            panels.append((label, data, names))
+    if not panels:
+        return None
+    fig = Figure(figsize=(2.6 * len(panels) + 0.6, 3.2))
+    axes = np.atleast_1d(fig.subplots(1, len(panels), squeeze=False)).ravel()
+    _fixed_layout(fig, 0.75, 0.15, 0.4, 0.85, wspace=0.55)
+    for ax, (label, data, names) in zip(axes, panels, strict=True):
+        ax.boxplot(data, whis=1.5, showfliers=False,
+                   medianprops={"color": "#1f5fbf", "lw": 1.6})
+        ax.set_xticks(range(1, len(names) + 1))
+        ax.set_xticklabels(names, rotation=25, ha="right", fontsize=7)
+        ax.set_ylabel("|error| " + label.split(" ")[1], fontsize=8)
+        ax.set_title(label.split(" ")[0], fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
     return fig
 
 
