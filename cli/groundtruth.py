@@ -154,9 +154,10 @@ def register(app: typer.Typer) -> None:
         detections: Annotated[str, typer.Option(
             help="redetect (run the detector) | recorded (apriltag_ros detections in the log)")
         ] = "redetect",
-        extrinsics: Annotated[Path | None, typer.Option(
-            help="TOML with [camera] plane_to_camera (from `ccr-replay calibrate`); "
-                 "default: the log's /tf_static.")] = None,
+        extrinsics: Annotated[str | None, typer.Option(
+            help="TOML with [camera] plane_to_camera (from `ccr-replay calibrate`), or "
+                 "'palm' to calibrate from this log's palm tag first; default: the log's "
+                 "/tf_static.")] = None,
         config: Annotated[Path | None, typer.Option(
             help="TOML whose [groundtruth] table overrides GroundTruthParams.")] = None,
         tag_frame: Annotated[str, typer.Option(
@@ -184,12 +185,20 @@ def register(app: typer.Typer) -> None:
         if tag_frame not in ("auto", "official", "opencv-texture"):
             raise GroundTruthError(
                 f"--tag-frame must be auto, official or opencv-texture, got {tag_frame!r}")
-        T = read_extrinsics(extrinsics) if extrinsics is not None else None
+        T = None
+        if extrinsics is not None and extrinsics != "palm":
+            T = read_extrinsics(Path(extrinsics))
         with open_log(log, profile=profile, clock=clock) as lg:
             params = resolve_params(lg, backend=backend, config=config, tag_frame=tag_frame,
                                     tag_plane_z=tag_plane_z, h_ground=h_ground,
                                     wall_left=wall_left, wall_right=wall_right)
             cache = None if no_cache else DetectionCache(cache_dir)
+            calibration = None
+            if extrinsics == "palm":
+                from ccr_replay.groundtruth.runner import run_calibration
+
+                calibration = run_calibration(lg, params=params, cache=cache, evaluate=False)
+                T = calibration.calibration.T_P_cam
             run = run_groundtruth(lg, shape=shape, params=params, cache=cache,
                                   detections=detections, T_P_cam=T,  # type: ignore[arg-type]
                                   cross_check_every=cross_check_every)
@@ -198,6 +207,8 @@ def register(app: typer.Typer) -> None:
             summary["log"] = str(log)
             summary["profile"] = lg.profile.name
             summary["extrinsics_source"] = str(extrinsics) if extrinsics else "log"
+            if calibration is not None:
+                summary["calibration"] = calibration.summary()
             summary["config"] = resolved
             summary["config_hash"] = config_hash(resolved)
         if out is not None:

@@ -52,7 +52,10 @@ class LabelParams:
             by 0.2° puts the object ~2 mm off at 0.55 m): 4 mm covers the 3 mm p95 budget
             of the GT position plus MuJoCo's ~0.5 mm contact penetration.
         hand_flush_angle: palm and the face most opposite to n̂_h parallel within this and
-            touching → flush [rad] (1°: 10× the relative-angle noise).
+            touching → flush [rad]. 0.35°: measured on the pentagon fixture, the simulator
+            calls the palm contact flush while palm and face are parallel within 0.04° and
+            point from ~0.4° on (MuJoCo's contact softness), and the GT relative angle of
+            flush frames has a 95th percentile of 0.23° (θ_o and θ_h noise).
         palm_half_length: l, half the palm length [m] (DESIGN §2).
         wall_left_x, wall_right_x: wall positions x in P [m]; None = no such wall.
         wall_contact_margin: extreme vertex within this of a wall → wall contact [m].
@@ -65,7 +68,7 @@ class LabelParams:
     ground_contact_margin: float = 0.002
     flush_margin: float = 0.001
     hand_contact_margin: float = 0.004
-    hand_flush_angle: float = 0.01745
+    hand_flush_angle: float = 0.0061
     palm_half_length: float = PALM_HALF_LENGTH
     wall_left_x: float | None = None
     wall_right_x: float | None = None
