@@ -127,7 +127,7 @@ _COMPOSITION: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
                           "ground_left", "flush")),
     "wall_pivot": (("theta", "normal"),
                    ("hand_pos", "hand_neg", "torque", "normal_max", "normal_min",
-                    "ground_contact")),
+                    "ground_contact", "wall_ground")),
     "slide_hand_wall_left": (("s_hand", "normal"),
                              ("hand_pos", "torque", "normal_max", "normal_min", "wall_ground",
                               "flush")),

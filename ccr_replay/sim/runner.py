@@ -46,7 +46,7 @@ _STICKING = {
     "slide_object_right": ("hand",),
     "slide_hand_left": ("ground",),
     "slide_hand_right": ("ground",),
-    "wall_pivot": ("hand",),
+    "wall_pivot": ("ground", "hand", "wall"),
     "slide_hand_wall_left": ("ground", "wall"),
     "slide_hand_wall_right": ("ground", "wall"),
     "corner_pivot": ("ground",),

@@ -48,7 +48,12 @@ def _net_force_ratio(tr) -> np.ndarray:
     return np.linalg.norm(net, axis=1) / np.maximum(np.linalg.norm(tr.wrench[:, :2], axis=1), 1e-9)
 
 
-@pytest.mark.parametrize("run", ["pivot", "hand_slide", "object_slide"])
+@pytest.fixture(scope="module")
+def wall_pivot(tmp_path_factory):
+    return _run(tmp_path_factory, "test_wall_pivot")
+
+
+@pytest.mark.parametrize("run", ["pivot", "hand_slide", "object_slide", "wall_pivot"])
 def test_quasi_static_during_commanded_motion(run, request):
     _sc, res = request.getfixturevalue(run)
     tr = res.trace
@@ -160,3 +165,20 @@ def test_log_contents_match_the_oracle(pivot):
     assert np.max(np.abs(fn - np.round(fn))) < 1e-6
     assert list(commands["event"]) == ["start", "stop", "start", "stop"]
     assert list(commands["primitive"]) == ["pivot"] * 4
+
+
+def test_wall_pivot_in_the_corner(wall_pivot):
+    _sc, res = wall_pivot
+    tr = res.trace
+    for c in res.commands:
+        assert 0.8 <= c.realized["theta_o"] / c.commanded["theta_o"] <= 1.2
+        # the corner vertex sticks on the ground and on the wall, the palm on the object
+        assert c.drift["ground"] < 1e-3 and c.drift["wall"] < 1e-3 and c.drift["hand"] < 1e-3
+    moving = tr.command >= 0
+    # the same vertex touches ground and wall: both point contacts, sticking, loaded
+    assert np.all(tr.geometry["ground"][moving] == 1)
+    assert np.all(tr.geometry["wall_right"][moving] == 1)
+    assert np.mean(tr.mode["wall_right"][moving] == 1) > 0.99
+    # the vertex starts ~0.3 mm off the wall (1 mm contact sphere, see docs/sim.md) and is
+    # pressed into it once the first pivot pushes towards the wall: loaded for most of it
+    assert np.mean(tr.f_normal["wall_right"][moving] > 0.5) > 0.9
