@@ -2,9 +2,9 @@
 console error, stays readable at phone width, references nothing external; the PDF renders with
 pdftoppm, one page per figure after the text pages; a camera-less run says why parts are missing.
 
-The archive is built from the scripted story of `tests/regression/scripted_log.py` (real friction
-estimator, real rendered tag frames from `ccr_replay.groundtruth.synthetic`), so this test does
-not depend on the log reader.
+The camera report is `make demo`'s: the demo fixture through the real pipeline. The camera-less
+archive is built directly from the scripted story of `tests/regression/scripted_log.py` (real
+friction estimator), so that part does not depend on the log reader.
 """
 
 from __future__ import annotations
@@ -22,12 +22,6 @@ import pandas as pd
 import pytest
 
 from ccr_replay.friction import FrictionEstimator, FrictionParams, WrenchSample
-from ccr_replay.groundtruth.synthetic import (
-    SyntheticTag,
-    default_camera,
-    default_extrinsics,
-    render_tags,
-)
 from ccr_replay.metrics import score_source
 from ccr_replay.report import Archive, build_report, load_archive
 
@@ -74,31 +68,6 @@ def _archive(root: Path, camera: bool) -> Archive:
         scores["gt_vs_oracle"] = score_source(ts, "gt", "oracle")
     frames, cam = [], None
     root.mkdir(parents=True)
-    if camera:
-        model = default_camera()
-        T = default_extrinsics(centre=(0.0, 0.05))
-        (root / "frames").mkdir()
-        import cv2
-
-        for k, tf in enumerate((1.5, 3.0, 5.0)):
-            st = scripted.state_at(tf)
-            tag = SyntheticTag(3, 0.04, st["x_o"], st["y_o"], st["theta_o"])
-            img = render_tags(model, T, [tag], seed=k, jpeg_quality=None)
-            cv2.imwrite(str(root / "frames" / f"frame_{k:02d}.jpg"), img)
-            c, s = np.cos(st["theta_o"]), np.sin(st["theta_o"])
-            loc = np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]])
-            verts = loc @ np.array([[c, s], [-s, c]]) + [st["x_o"], st["y_o"]]
-            frames.append(
-                {
-                    "file": f"frames/frame_{k:02d}.jpg",
-                    "t": tf,
-                    "index": k,
-                    "gt_vertices": verts.tolist(),
-                    "hand": [st["x_h"], st["y_h"], st["theta_h"]],
-                    "wrench": [st["f_x"], st["f_y"], st["tau"]],
-                }
-            )
-        cam = {"K": model.K.tolist(), "width": 640, "height": 480, "T_plane_camera": T.tolist()}
     commands = [
         {
             "index": i,
@@ -212,11 +181,23 @@ def _chromium_probe(html: Path, tmp: Path, width: int) -> tuple[dict, str]:
     return json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&")), p.stderr
 
 
+DEMO_LOG = Path(__file__).resolve().parents[2] / "datasets/fixtures/triangle_mixed_short.mcap"
+
+
 @pytest.fixture(scope="module")
 def camera_report(tmp_path_factory):
-    root = tmp_path_factory.mktemp("rep") / "archive"
-    arc = _archive(root, camera=True)
-    return arc, build_report(arc)
+    """The demo fixture (`make demo`'s log: camera, oracle, commands) through the real
+    pipeline; vision on every 3rd frame to keep the test short."""
+    from ccr_replay.pipeline import parse_override, resolve_config, run_pipeline
+    from ccr_replay.report import ReportOutputs
+
+    tmp = tmp_path_factory.mktemp("rep")
+    cfg = resolve_config(None, [parse_override("pipeline.vision_every=3"),
+                                {"pipeline": {"cache_dir": str(tmp / "cache")}}])
+    run = run_pipeline(DEMO_LOG, tmp / "demo", cfg, command_line=["test"])
+    arc = load_archive(run.out_dir)
+    figs = tuple(sorted((run.out_dir / "figures").glob("*.png")))
+    return arc, ReportOutputs(html=run.html, pdf=run.pdf, figures=figs)
 
 
 def test_html_self_contained_images_load_no_console_errors(camera_report, tmp_path):
@@ -230,8 +211,9 @@ def test_html_self_contained_images_load_no_console_errors(camera_report, tmp_pa
     assert "url(" not in html and "@import" not in html
     assert '<meta name="viewport"' in html
     n_imgs = html.count("<img ")
-    # traces, timeline ×2, confusion (modes, geometries), GT accuracy, frames, timings
-    assert n_imgs >= 7
+    # traces, 2 cones, timeline ×2, confusion ×2, GT accuracy ×2, frames, timings
+    assert n_imgs >= 10
+    assert n_imgs == len(out.figures)
     # Laptop, and the narrowest window headless Chromium lays out (500 CSS px; narrower
     # --window-size values are clamped to it), i.e. a large phone.
     for width in (1280, 500):
@@ -246,7 +228,7 @@ def test_html_self_contained_images_load_no_console_errors(camera_report, tmp_pa
 
 
 def test_pdf_renders_one_figure_per_page(camera_report, tmp_path):
-    arc, out = camera_report
+    _, out = camera_report
     p = subprocess.run(
         [PDFTOPPM, "-r", "20", "-png", str(out.pdf), str(tmp_path / "pg")],
         capture_output=True,
@@ -262,7 +244,7 @@ def test_pdf_renders_one_figure_per_page(camera_report, tmp_path):
     for pg in pages:  # every page is a real, non-blank rendering
         im = np.asarray(Image.open(pg).convert("L"), dtype=float)
         assert im.std() > 1.0, pg.name
-    assert len(out.figures) == len(list((arc.root / "figures").glob("*.png")))
+    assert len(pages) <= len(out.figures) + 12  # and only a few text pages
 
 
 def test_no_camera_report_keeps_friction_and_says_why(tmp_path):
