@@ -58,8 +58,13 @@ def open_source(path: str | Path) -> RawSource:
     """Detect the format at `path` and open the matching backend (a `LogError` if none)."""
     detected = detect_format(path)
     if detected.fmt == "mcap":
-        from ccr_replay.io.source_mcap import McapSource
+        from ccr_replay.io.source_mcap import McapSource, plain_ros2_mcap
 
+        if plain_ros2_mcap(detected.storage_files[0]):
+            # complete, indexed, cdr-only: rosbags' reader is the faster one
+            from ccr_replay.io.source_rosbags import open_rosbags_source
+
+            return open_rosbags_source(detected)
         return McapSource(detected, detected.storage_files)
     from ccr_replay.io.source_rosbags import open_rosbags_source
 

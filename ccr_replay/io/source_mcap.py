@@ -25,7 +25,7 @@ from ccr_replay.io.errors import LogError, TruncatedLogError, UnknownMessageType
 from ccr_replay.io.msgdefs import normalize_msgtype, typestore_from_definitions
 from ccr_replay.io.source import TopicMeta
 
-__all__ = ["McapSource"]
+__all__ = ["McapSource", "plain_ros2_mcap"]
 
 _READ_ERRORS = (McapError, struct.error, EOFError, ValueError, OSError)
 
@@ -45,6 +45,27 @@ def _ends_with_magic(path: Path) -> bool:
     with path.open("rb") as fh:
         fh.seek(size - len(MCAP_MAGIC))
         return fh.read() == MCAP_MAGIC
+
+
+def plain_ros2_mcap(path: Path) -> bool:
+    """Whether `path` is a complete MCAP with a summary (statistics, chunk indexes) whose
+    channels are all cdr with ros2msg/ros2idl schemas (what rosbags' reader handles)."""
+    if not _ends_with_magic(path):
+        return False
+    try:
+        with path.open("rb") as fh:
+            summary = make_reader(fh).get_summary()
+    except _READ_ERRORS:
+        return False
+    if summary is None or summary.statistics is None or not summary.chunk_indexes:
+        return False
+    if not summary.channels:
+        return False
+    for ch in summary.channels.values():
+        sc = summary.schemas.get(ch.schema_id)
+        if ch.message_encoding != "cdr" or sc is None or sc.encoding not in ("ros2msg", "ros2idl"):
+            return False
+    return True
 
 
 class McapSource:

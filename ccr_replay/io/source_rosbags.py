@@ -117,6 +117,14 @@ def open_rosbags_source(detected: DetectedLog) -> RawSource:
                 0, f"{detected.path}: truncated bag (index unreadable); {src.recovery_note}"
             )
             return src
+    if detected.fmt == "mcap":
+        paths, tmp = _linked(detected.storage_files, ".mcap")
+        try:
+            return RosbagsSource(detected, paths, tmp)
+        except (AnyReaderError, OSError, KeyError, ValueError):
+            if tmp is not None:
+                tmp.cleanup()
+            return McapSource(detected, detected.storage_files)
     plain = all(not p.name.endswith(".zstd") for p in detected.storage_files)
     if detected.fmt == "rosbag2-mcap" and (not detected.has_metadata) and plain:
         return McapSource(detected, detected.storage_files)
