@@ -268,20 +268,23 @@ def test_mcap_from_mcap_ros2_writer_chunked_zstd_with_summary(tmp_path):
     assert info.topics[0].rate_hz == pytest.approx(500.0)
 
 
-def test_mcap_without_summary_ros1msg_and_json_channels(tmp_path):
+@pytest.mark.parametrize("summary", [False, True])
+def test_mcap_ros1msg_and_json_channels_with_and_without_summary(tmp_path, summary):
     p = tmp_path / "nosum.mcap"
     ts1 = ros1_typestore()
+    opts = (
+        {}
+        if summary
+        else {
+            "index_types": IndexType.NONE,
+            "use_statistics": False,
+            "use_summary_offsets": False,
+            "repeat_channels": False,
+            "repeat_schemas": False,
+        }
+    )
     with p.open("wb") as fh:
-        w = McapWriter(
-            fh,
-            chunk_size=2048,
-            compression=CompressionType.ZSTD,
-            index_types=IndexType.NONE,
-            use_statistics=False,
-            use_summary_offsets=False,
-            repeat_channels=False,
-            repeat_schemas=False,
-        )
+        w = McapWriter(fh, chunk_size=2048, compression=CompressionType.ZSTD, **opts)
         w.start("ros1", "test")
         defs = {m: ts1.generate_msgdef(m)[0].encode() for m in (POSE, WRENCH)}
         sid = {m: w.register_schema(m.replace("/msg/", "/"), "ros1msg", d) for m, d in defs.items()}
@@ -307,11 +310,13 @@ def test_mcap_without_summary_ros1msg_and_json_channels(tmp_path):
         status = [log.source.decode(t, raw) for t, _, raw in log.source.iter_raw(["/status"])]
     assert pose.y_h.to_numpy() == pytest.approx(0.002 * np.arange(20), abs=1e-12)
     assert wr.f_tangent.to_numpy() == pytest.approx(-0.25, abs=1e-12)
+    index = 20 if summary else None
     assert {t.name: (t.count, t.index_count) for t in info.topics} == {
-        "/ccr/ee_pose": (20, None),
-        "/ccr/ft_wrench": (20, None),
-        "/status": (20, None),
+        "/ccr/ee_pose": (20, index),
+        "/ccr/ft_wrench": (20, index),
+        "/status": (20, index),
     }
+    assert type(log.source).__name__ == "McapSource"
     assert [s.k for s in status] == list(range(20))
 
 
