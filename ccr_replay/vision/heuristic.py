@@ -15,6 +15,8 @@ the same steps with plain Python loops; both must agree point for point):
    of all accepted lattice colours so far); accepted ones form the next wave; every point is
    tested once. The running mean is updated after each wave, so that the result does not depend
    on the order of points within a wave.
+3b. Split faces: same-colour components within `merge_gap_steps` lattice steps of the blob
+   join it (see `merge_split_face`).
 4. Boundary: accepted points with at least one in-image 4-neighbour outside the blob, i.e.
    unaccepted and 4-connected through unaccepted points to the lattice border (raster order).
    The rims of holes (the tag) are not boundary: they are inside a convex object.
@@ -49,6 +51,7 @@ __all__ = [
     "HeuristicResult",
     "boundary_lattice_points",
     "flood_fill",
+    "merge_split_face",
     "random_tests",
     "run_heuristic",
     "seed_lattice_points",
@@ -220,6 +223,42 @@ def flood_fill(
         count += int(frontier.size)
         mean = total / count
     return state[:n].reshape(nh, nw) == 1, seed_ok, mean
+
+
+def merge_split_face(
+    mask: np.ndarray,
+    lattice: tuple[np.ndarray, int, int],
+    mean: np.ndarray,
+    distance: float,
+    steps: int,
+) -> np.ndarray:
+    """Step 3b: add to the blob every 4-connected component of lattice points within the colour
+    distance of the blob's final mean that comes within `steps` lattice steps (Manhattan) of
+    the blob and does not reach the lattice border.
+
+    A large tag can split the face: the lattice cannot pass strips narrower than about δ
+    between the tag's quiet zone and the object's edges (a 15 cm triangle with a 45 mm tag).
+    """
+    flat, nh, nw = lattice
+    d = flat - mean
+    col = (np.square(d, out=d).sum(axis=1) <= float(distance) * float(distance)).reshape(nh, nw)
+    labels, n = ndimage.label(col & ~mask)
+    if n == 0:
+        return mask
+    grown = mask.copy()
+    for _ in range(steps):
+        g = grown.copy()
+        g[1:, :] |= grown[:-1, :]
+        g[:-1, :] |= grown[1:, :]
+        g[:, 1:] |= grown[:, :-1]
+        g[:, :-1] |= grown[:, 1:]
+        grown = g
+    near = np.zeros(n + 1, dtype=bool)
+    near[labels[grown]] = True
+    for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
+        near[edge] = False
+    near[0] = False
+    return mask | near[labels]
 
 
 def boundary_lattice_points(mask: np.ndarray, stride: int) -> np.ndarray:
@@ -413,6 +452,9 @@ def run_heuristic(
     if first is None:
         return fail("seed_off_image")
     _, _, seed, seeds, seed_ok, mask, mean = best if best is not None else first
+    if best is not None and params.merge_gap_steps > 0 and lattice is not None:
+        mask = merge_split_face(mask, lattice, mean, params.color_distance,
+                                params.merge_gap_steps)
     i, j = np.nonzero(mask)
     lattice = np.column_stack([j * stride, i * stride]).astype(np.int64)
     common: dict[str, object] = dict(

@@ -71,6 +71,9 @@ class VisionParams:
     hull_alpha: float = 0.9
     hull_delta_max_ratio: float = 10.0
     hull_curvature_threshold: float = -0.5
+    #: Same-colour lattice components within this many lattice steps of the blob join it
+    #: (a large tag can split the face into pieces the lattice cannot connect); 0 = off.
+    merge_gap_steps: int = 3
     #: Fewer accepted lattice points than this means the seed does not sit on a visible object
     #: face (palm or another body in the way, object out of view): failure kind "occluded".
     min_blob_points: int = 12
@@ -117,7 +120,8 @@ class VisionParams:
             raise VisionError(
                 f"vision config 'hull_directions' must be >= 3, got {self.hull_directions}"
             )
-        for name in ("random_picks", "tests_per_boundary_point", "min_blob_points"):
+        for name in ("random_picks", "tests_per_boundary_point", "min_blob_points",
+                     "merge_gap_steps"):
             if getattr(self, name) < 0:
                 raise VisionError(f"vision config '{name}' must be >= 0, got {getattr(self, name)}")
 

@@ -79,6 +79,40 @@ def _fill(pix, seed, nh, nw, stride, radius, thr2):
     return seeds, seed_ok, state, mean
 
 
+def _merge_split_face(pix, blob, mean, nh, nw, stride, thr2, steps) -> list:
+    """Same-colour components (4-connected, not reaching the border) within `steps` lattice
+    steps (Manhattan) of the blob join it; returns the sorted accepted points."""
+    same = {
+        (i, j)
+        for i in range(nh)
+        for j in range(nw)
+        if (i, j) not in blob and _dist2(pix[i * stride][j * stride], mean) <= thr2
+    }
+    near = set()
+    for i, j in blob:
+        for di in range(-steps, steps + 1):
+            for dj in range(-(steps - abs(di)), steps - abs(di) + 1):
+                near.add((i + di, j + dj))
+    merged = set(blob)
+    seen = set()
+    for start in sorted(same):
+        if start in seen:
+            continue
+        comp, queue = [start], [start]
+        seen.add(start)
+        while queue:
+            i, j = queue.pop()
+            for p in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
+                if p in same and p not in seen:
+                    seen.add(p)
+                    comp.append(p)
+                    queue.append(p)
+        border = any(i in (0, nh - 1) or j in (0, nw - 1) for i, j in comp)
+        if not border and any(p in near for p in comp):
+            merged.update(comp)
+    return sorted(merged)
+
+
 def _dist2(c, m) -> float:
     d0, d1, d2 = c[0] - m[0], c[1] - m[1], c[2] - m[2]
     return d0 * d0 + d1 * d1 + d2 * d2
@@ -167,6 +201,10 @@ def reference_heuristic(
         return out
 
     accepted = sorted(p for p, s in state.items() if s == 1)
+    if best is not None and params.merge_gap_steps > 0:
+        accepted = _merge_split_face(
+            pix, set(accepted), mean, nh, nw, stride, thr2, params.merge_gap_steps
+        )
     out["lattice_points"] = [(j * stride, i * stride) for i, j in accepted]
     out["blob_mean_bgr"] = mean
     if len(accepted) < max(1, params.min_blob_points):
