@@ -77,7 +77,7 @@ def _header(T, ns: int, frame: str):
     return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
 
 
-def _contact(T, name: str, mode: str):
+def _contact(T, name: str, mode: str, f_normal: float = 0.0):
     return T["ccr_msgs/msg/ContactState"](
         name=name,
         geometry="none" if mode == "none" else "point",
@@ -87,7 +87,7 @@ def _contact(T, name: str, mode: str):
         object_vertices=np.zeros(0, dtype=np.int32),
         normal_x=0.0,
         normal_y=1.0,
-        f_normal=0.0,
+        f_normal=f_normal,
         f_tangent=0.0,
         slip_velocity=0.0,
     )
@@ -189,7 +189,9 @@ def _write_log(path: Path, rows: list[dict], seed: int = 1) -> None:
                     _contact(T, "hand", r["hand"]),
                     _contact(T, "ground", r["ground"]),
                     _contact(T, "wall_left", "none"),
-                    _contact(T, "wall_right", r["wall"]),
+                    # the wall takes what ground friction cannot: F_x − μ_g (W − F_y)
+                    _contact(T, "wall_right", r["wall"],
+                             max(0.0, r["f"][0] - MU_G * (WEIGHT - r["f"][1]))),
                 ],
                 camera_in_base=T["geometry_msgs/msg/Pose"](
                     position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),

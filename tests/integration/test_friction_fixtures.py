@@ -21,7 +21,7 @@ FIXTURES = Path(__file__).resolve().parents[2] / "datasets" / "fixtures"
 
 @pytest.mark.parametrize(
     "name",
-    ["agnostic_05_rectangle_short", "agnostic_08_pentagon_short", "triangle_mixed_short.mcap"],
+    ["agnostic_01_triangle_short.bag", "agnostic_08_pentagon_short", "triangle_mixed_short.mcap"],
 )
 def test_friction_acceptance_on_fixture(name: str) -> None:
     path = FIXTURES / name
