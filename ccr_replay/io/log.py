@@ -552,6 +552,31 @@ class PlanarLog:
             return df
         return df.sort_values("t", kind="stable").reset_index(drop=True)
 
+    def tag_detections(self) -> Iterator[tuple[float, list[tuple]]]:
+        """Recorded AprilTag detections (apriltag_ros AprilTagDetectionArray), one item per
+        message: `(t, [(tag_id, size [m], (x, y, z) [m], (qx, qy, qz, qw)), ...])`, the tag
+        pose in the camera optical frame. Nothing when the profile/log has no such topic."""
+        topic = self.topic("tag_detections")
+        if topic is None:
+            return
+        self._require("tag_detections")
+        for _, t, _, msg in self._iter_topics([topic]):
+            tags = []
+            for det in msg.detections:
+                ids, sizes = array(det.id, int), array(det.size)
+                if ids.size == 0:
+                    continue
+                pose = det.pose.pose.pose
+                tags.append(
+                    (
+                        int(ids[0]),
+                        float(sizes[0]) if sizes.size else float("nan"),
+                        vec3(pose.position),
+                        quat(pose.orientation),
+                    )
+                )
+            yield t, tags
+
     # -- merged stream ---------------------------------------------------------------------
     def stream(self, *, include_camera: bool = True, include_oracle: bool = False) -> Iterator[Any]:
         """All samples merged in the chosen clock's order: `PoseSample`, `WrenchSample`,

@@ -40,6 +40,7 @@ ROLE_TYPES: dict[str, tuple[str, ...]] = {
     "commands": ("ccr_msgs/msg/PrimitiveCommand",),
     "oracle": ("ccr_msgs/msg/SimState",),
     "tf_static": ("tf2_msgs/msg/TFMessage",),
+    "tag_detections": ("apriltag_ros/msg/AprilTagDetectionArray",),
 }
 
 _S45 = math.sqrt(0.5)
@@ -74,6 +75,7 @@ class TopicsConfig:
     commands: str = "/ccr/command"
     oracle: str = "/ccr/sim/state"
     tf_static: str = "/tf_static"
+    tag_detections: str = ""
     required: tuple[str, ...] = ("hand_pose", "wrench")
 
 

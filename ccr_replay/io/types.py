@@ -17,6 +17,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 __all__ = [
+    "APRILTAG_MSGS",
     "CCR_MSG_TYPES",
     "ccr_msg_definitions",
     "ros1_typestore",
@@ -42,17 +43,34 @@ def ccr_msg_definitions() -> dict[str, str]:
     return out
 
 
+#: apriltag_ros (ROS 1, as recorded by PBAL) detection types, from their public .msg files:
+#: a detection carries the tag id(s), the black-square size(s) and the tag pose in the camera
+#: optical frame.
+APRILTAG_MSGS = {
+    "apriltag_ros/msg/AprilTagDetection": (
+        "int32[] id\nfloat64[] size\ngeometry_msgs/PoseWithCovarianceStamped pose\n"
+    ),
+    "apriltag_ros/msg/AprilTagDetectionArray": (
+        "std_msgs/Header header\napriltag_ros/AprilTagDetection[] detections\n"
+    ),
+}
+
+
 def _register_ccr(ts: Typestore) -> Typestore:
     types: dict[str, Any] = {}
     for name, text in ccr_msg_definitions().items():
         types.update(get_types_from_msg(text, name))
+    for name, text in APRILTAG_MSGS.items():
+        if name not in ts.fielddefs:
+            types.update(get_types_from_msg(text, name))
     ts.register(types)
     return ts
 
 
 @functools.cache
 def typestore() -> Typestore:
-    """ROS 2 Humble types with `ccr_msgs/msg/*` registered (shared, do not mutate)."""
+    """ROS 2 Humble types with `ccr_msgs/msg/*` (and apriltag_ros' ROS 1 detection types)
+    registered (shared, do not mutate)."""
     return _register_ccr(get_typestore(Stores.ROS2_HUMBLE))
 
 

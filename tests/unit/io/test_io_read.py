@@ -365,3 +365,49 @@ def test_export_csv_in_process(tmp_path):
     oracle = __import__("pandas").read_csv(tmp_path / "out" / "oracle.csv")
     assert json.loads(oracle.vertices_x[0]) == [0.05, 0.15, 0.1]
     assert set(oracle.hand_mode) == {"stick"} and set(oracle.wall_left_geometry) == {"none"}
+
+
+def test_pbal_tag_detections_from_a_ros1_bag(tmp_path):
+    """apriltag_ros AprilTagDetectionArray (ROS 1 definition, MD5 2b6c0343… as in ROS)."""
+    T = typestore().types
+    p = tmp_path / "pbal.bag"
+    hdr = pose_stamped(0, 0, 0, 0).header
+
+    def detection(tag_id, x):
+        pose = T["geometry_msgs/msg/PoseWithCovarianceStamped"](
+            header=hdr,
+            pose=T["geometry_msgs/msg/PoseWithCovariance"](
+                pose=pose_stamped(0, x, 0.02, 0.6, (0.0, 0.0, 0.0, 1.0)).pose,
+                covariance=np.zeros(36),
+            ),
+        )
+        return T["apriltag_ros/msg/AprilTagDetection"](
+            id=np.array([tag_id], dtype=np.int32), size=np.array([0.04]), pose=pose
+        )
+
+    with LogWriter(p, "bag") as w:
+        for k in range(3):
+            t = 2_000_000_000 + k * 33_000_000
+            w.write(
+                "/ee_pose_in_world_manipulation_from_franka_publisher",
+                POSE,
+                t,
+                pose_stamped(t, 0, 0, 0),
+            )
+            w.write("/end_effector_sensor_in_end_effector_frame", WRENCH, t, wrench_stamped(t))
+            arr = T["apriltag_ros/msg/AprilTagDetectionArray"](
+                header=pose_stamped(t, 0, 0, 0).header,
+                detections=[detection(10, 0.1 * k), detection(3, -0.05)],
+            )
+            w.write("/tag_detections", "apriltag_ros/msg/AprilTagDetectionArray", t, arr)
+    with open_log(p, "pbal") as log:
+        got = list(log.tag_detections())
+        assert log.source.topics["/tag_detections"].msgtype == (
+            "apriltag_ros/msg/AprilTagDetectionArray"
+        )
+    assert [t for t, _ in got] == pytest.approx([2.0, 2.033, 2.066])
+    assert got[2][1][0] == (10, 0.04, pytest.approx((0.2, 0.02, 0.6)), (0.0, 0.0, 0.0, 1.0))
+    assert [g[0] for g in got[0][1]] == [10, 3]
+    with open_log(p, "pbal") as log:
+        info = log.info()
+    assert info.profile == "pbal"
