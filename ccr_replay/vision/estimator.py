@@ -118,6 +118,16 @@ class VisionEstimator:
         th = self._pose[2]
         self._f_normal = f_x * math.sin(th) - f_y * math.cos(th)
 
+    @property
+    def hand_pose(self) -> tuple[float, float, float] | None:
+        """Latest TCP pose (x_h, y_h, θ_h) in P [m, m, rad], None before the first."""
+        return self._pose
+
+    @property
+    def f_normal(self) -> float:
+        """Latest palm normal force F_n [N] (0 before the first wrench)."""
+        return self._f_normal
+
     def update_normal_force(self, t: float, f_normal: float) -> None:
         """Latest palm normal force F_n = F·n̂_h [N] (as `WrenchSample.f_normal`)."""
         if math.isfinite(f_normal):
