@@ -88,8 +88,8 @@ FIXTURES: tuple[DatasetSpec, ...] = (
                 "scenarios/triangle_mixed.toml", 11, 15.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/agnostic_01_triangle_short.bag", "bag",
                 "scenarios/agnostic_01_triangle.toml", 101, 13.0, _FIXTURE_CAMERA, "lz4"),
-    DatasetSpec("fixtures/agnostic_05_rectangle_short", "rosbag2-sqlite3",
-                "scenarios/agnostic_05_rectangle.toml", 105, 13.0, _FIXTURE_CAMERA, "zstd-file"),
+    DatasetSpec("fixtures/agnostic_03_square_short", "rosbag2-sqlite3",
+                "scenarios/agnostic_03_square.toml", 103, 13.0, _FIXTURE_CAMERA, "zstd-file"),
     DatasetSpec("fixtures/agnostic_08_pentagon_short", "rosbag2-mcap",
                 "scenarios/agnostic_08_pentagon.toml", 108, 13.0, _FIXTURE_CAMERA, "zstd"),
     DatasetSpec("fixtures/wall_a_rectangle_corner_short.mcap", "mcap",
@@ -257,12 +257,15 @@ def _entry(spec: DatasetSpec, root: Path) -> dict[str, Any]:
 
 
 def _merge_manifest(manifest: Path, specs: Iterable[DatasetSpec], root: Path) -> list[dict]:
-    """Manifest rows: the regenerated `specs`, plus the remaining rows of an existing file."""
+    """Manifest rows: the regenerated `specs`, plus the rows of an existing manifest that are
+    still `FIXTURES` (rows of retired fixtures are dropped)."""
     fresh = {s.file: _entry(s, root) for s in specs}
+    current = {s.file for s in FIXTURES} | set(fresh)
     rows = []
     if manifest.exists():
         for row in read_manifest(manifest):
-            rows.append(fresh.pop(row["file"], row))
+            if row["file"] in current:
+                rows.append(fresh.pop(row["file"], row))
     rows.extend(fresh.values())
     return rows
 

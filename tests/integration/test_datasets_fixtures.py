@@ -250,9 +250,11 @@ def _sampled(row: dict, k: int = 6):
     info = log.camera_info()
     oracle = log.oracle()
     assert info is not None and oracle is not None
-    frames = list(log.frames())
-    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, k).round().astype(int)]
     t_or = oracle["t"].to_numpy()
+    # frames inside the oracle's time span (the first oracle sample follows the first physics
+    # tick, a frame may be stamped at t = 0)
+    frames = [f for f in log.frames() if t_or[0] <= f.t <= t_or[-1]]
+    picks = [frames[i] for i in np.linspace(0, len(frames) - 1, k).round().astype(int)]
     out = []
     for f in picks:
         j = int(np.argmin(np.abs(t_or - f.t)))
