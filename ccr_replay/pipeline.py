@@ -43,6 +43,7 @@ from ccr_replay.metrics import (
     associate_angle,
     associate_labels,
     associate_scalar,
+    associate_se2,
     score_source,
 )
 from ccr_replay.report import ARCHIVE_SCHEMA, Archive, atomic_directory, build_report, jsonable
@@ -620,10 +621,16 @@ def _associate(
     out: dict[str, np.ndarray] = {}
     if table is None or len(table) == 0 or "t" not in table.columns:
         return out
-    table = table.sort_values("t", kind="stable")
+    table = table.sort_values("t", kind="stable").drop_duplicates("t", keep="first")
     t = table["t"].to_numpy(float)
+    pose_cols = ("x_o", "y_o", "theta_o")
+    if set(pose_cols) <= set(table.columns):
+        # The object pose is interpolated as a whole on the SE(2) geodesic (DESIGN §9).
+        pose = associate_se2(t, table[list(pose_cols)].to_numpy(float), t_base, max_gap, offset)
+        for k, c in enumerate(pose_cols):
+            out[c] = pose[:, k]
     for col in table.columns:
-        if col == "t":
+        if col == "t" or col in out:
             continue
         s = table[col]
         if s.dtype == object or isinstance(s.dtype, pd.StringDtype) or s.dtype == bool:
