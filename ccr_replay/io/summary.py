@@ -4,6 +4,7 @@ and which bundled profile matches (and why the others do not)."""
 from __future__ import annotations
 
 import struct
+from array import array
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -115,8 +116,9 @@ def _profile_match(name: str, topics: dict) -> ProfileMatch:
 def describe(log: PlanarLog) -> LogInfo:
     """Read every message's log time (and raw header stamp) once; decode nothing else."""
     src = log.source
-    times: dict[str, list[int]] = {t: [] for t in src.topics}
-    stamps: dict[str, list[float]] = {t: [] for t in src.topics}
+    # compact per-topic columns (8 bytes per message) rather than lists of Python objects
+    times: dict[str, array] = {t: array("q") for t in src.topics}
+    stamps: dict[str, array] = {t: array("d") for t in src.topics}
     header = {t: _has_header(m.msgtype) for t, m in src.topics.items()}
     for topic, t_ns, raw in src.iter_raw():
         times[topic].append(t_ns)
@@ -128,7 +130,7 @@ def describe(log: PlanarLog) -> LogInfo:
     warnings = list(log.warnings)
     t_min, t_max, total = None, None, 0
     for topic, meta in src.topics.items():
-        t = np.asarray(times[topic], dtype=np.int64)
+        t = np.frombuffer(times[topic], dtype=np.int64)
         n = int(t.size)
         total += n
         rate = gaps = max_gap = None
@@ -148,7 +150,7 @@ def describe(log: PlanarLog) -> LogInfo:
             max_gap = float(d.max())
         back = worst = None
         if header[topic] and stamps[topic]:
-            s = np.asarray(stamps[topic])
+            s = np.frombuffer(stamps[topic], dtype=np.float64)
             ds = np.diff(s)
             back = int((ds < 0).sum())
             run_max = np.maximum.accumulate(s)
