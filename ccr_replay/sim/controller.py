@@ -88,7 +88,9 @@ class ControlState:
     wrench: measured hand-on-object wrench in hand components (F_n, F_t, τ) [N, N, N m];
     hand_pose: measured (x_h, y_h, θ_h); theta_o [rad], s_hand [m], s_ground [m];
     ground_vertices: (k, 2) object vertices in ground contact [m] (k = 0..2), left to right;
-    com: object COM in P [m]; walls: wall face x in P by name.
+    com: object COM in P [m]; walls: wall face x in P by name; hand_segment: the flush
+    palm–object contact segment as offsets (lo, hi) along t̂_h from the TCP [m] (None: the
+    whole palm, −l..l).
     """
 
     wrench: NDArray[np.float64]
@@ -100,6 +102,7 @@ class ControlState:
     com: NDArray[np.float64]
     lowest_vertex: NDArray[np.float64]
     walls: dict[str, float] = field(default_factory=dict)
+    hand_segment: tuple[float, float] | None = None
 
 
 # Table 4.3 compositions: cost terms and constraint sets per primitive.
@@ -247,9 +250,17 @@ class CcrController:
                 rows.append((key, np.array([-math.sin(phi), -math.cos(phi), 0.0]),
                              -pr.hand_friction_margin, pr.tr_hand_friction))
             elif key == "torque":
-                a = pr.torque_ratio * self.l
-                rows.append((key, np.array([-a, 0.0, 1.0]), -pr.torque_margin, pr.tr_torque))
-                rows.append((key, np.array([-a, 0.0, -1.0]), -pr.torque_margin, pr.tr_torque))
+                # COP c = −τ/F_n inside the contact segment shrunk to `torque_ratio` of it
+                # (the whole palm: |τ| ≤ 0.84·l·F_n − margin, DESIGN §4)
+                lo, hi = -self.l, self.l
+                if state.hand_segment is not None:
+                    lo = max(lo, state.hand_segment[0])
+                    hi = min(hi, state.hand_segment[1])
+                mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * pr.torque_ratio
+                rows.append((key, np.array([mid - half, 0.0, 1.0]), -pr.torque_margin,
+                             pr.tr_torque))
+                rows.append((key, np.array([-(mid + half), 0.0, -1.0]), -pr.torque_margin,
+                             pr.tr_torque))
             elif key == "normal_max":
                 rows.append((key, np.array([1.0, 0.0, 0.0]), pr.normal_max, pr.tr_normal_max))
             elif key == "normal_min":

@@ -36,6 +36,8 @@ from ccr_replay.sim.sensors import FTSensor, PoseSensor, StampClock
 __all__ = ["CommandRecord", "OracleTrace", "SimResult", "Simulation", "simulate"]
 
 _GEOMETRY = {"none": 0, "point": 1, "flush": 2}
+#: s over which the initial press of the palm is ramped in.
+PRESS_TIME = 0.1
 _MODE = {"none": 0, "stick": 1, "slide_positive": 2, "slide_negative": 3}
 #: Variables commanded by each primitive (for the summary's commanded/realized maps).
 _VARS = {"delta_theta_o": "theta_o", "delta_s_ground": "s_ground", "delta_s_hand": "s_hand"}
@@ -233,7 +235,8 @@ class Simulation:
         self.last_pose = self.scene.palm_pose()
         self.oracle = observe(self.scene, 0.0, sc.solver.contact_tolerance, sc.solver.slip_speed)
         self.ground_x0 = self.oracle.ground_x
-        self.theta_unwrapped = float(self.scene.object_pose()[2])
+        th_h = float(self.scene.palm_pose()[2])
+        self.press_vector = sc.palm.press * np.array([math.sin(th_h), -math.cos(th_h), 0.0])
 
     @property
     def t(self) -> float:
@@ -256,11 +259,18 @@ class Simulation:
         g = o.contacts["ground"]
         gv = g.points if g.geometry != "none" else np.zeros((0, 2))
         low = o.vertices[int(np.argmin(o.vertices[:, 1]))]
+        hand = o.contacts["hand"]
+        segment = None
+        if hand.geometry == "flush":
+            th = o.hand_pose[2]
+            t_h = np.array([math.cos(th), math.sin(th)])
+            offs = (hand.points - o.hand_pose[:2]) @ t_h
+            segment = (float(offs.min()), float(offs.max()))
         return ControlState(
             wrench=self.last_wrench_hand.copy(), hand_pose=self.last_pose.copy(),
             theta_o=float(self.scene.object_pose()[2]), s_hand=o.s_hand,
             s_ground=self.s_ground(o), ground_vertices=gv, com=o.com, lowest_vertex=low,
-            walls=dict(self.scene.walls))
+            walls=dict(self.scene.walls), hand_segment=segment)
 
     def read_sensors(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """F/T reading (force xyz, torque xyz in `ee`) and hand pose reading (P), from the
@@ -278,9 +288,16 @@ class Simulation:
         return ft, pose
 
     def control(self, t_rel: float) -> None:
-        """One controller step: QP, then move (and clip) the impedance target."""
+        """One controller step: QP, then move (and clip) the impedance target.
+
+        During the first `PRESS_TIME` seconds the target is also moved `palm.press` into the
+        object (along the initial n̂_h), so that the palm engages smoothly instead of starting
+        with a force step.
+        """
         st = self.control_state()
         dx = self.controller.step(t_rel, st)
+        if self.t <= PRESS_TIME + 1e-9:
+            dx = dx + self.press_vector * (self.control_steps * self.dt / PRESS_TIME)
         self.apply_target_increment(dx)
 
     def apply_target_increment(self, dx: NDArray[np.float64]) -> None:

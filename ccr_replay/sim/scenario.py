@@ -170,7 +170,7 @@ class SolverSpec:
     noslip_iterations: int = 10
     solref: tuple[float, float] = (0.004, 1.0)
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
-    contact_radius: float = 0.001  #: m, collision spheres at object vertices and palm ends
+    contact_radius: float = 0.0005  #: m, collision spheres at object vertices and palm ends
     contact_tolerance: float = 0.0005  #: m, oracle: a vertex closer than this is in contact
     slip_speed: float = 0.0005  #: m/s, oracle: faster relative tangential speed is a slide
 

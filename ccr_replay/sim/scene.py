@@ -190,13 +190,30 @@ def _resolve_shape(sc: Scenario) -> Shape:
         raise ScenarioError(f"{sc.source}: [object]: key 'shape': {exc}") from None
 
 
+def _sphere_centres(V: NDArray[np.float64], r: float) -> NDArray[np.float64]:
+    """Vertex-sphere centres: each vertex set back by r along its outward bisector."""
+    n = len(V)
+    out = np.empty_like(V)
+    for i in range(n):
+        e1 = V[i] - V[i - 1]
+        e2 = V[(i + 1) % n] - V[i]
+        n1 = np.array([e1[1], -e1[0]]) / np.linalg.norm(e1)
+        n2 = np.array([e2[1], -e2[0]]) / np.linalg.norm(e2)
+        b = (n1 + n2) / np.linalg.norm(n1 + n2)
+        out[i] = V[i] - r * b
+    return out
+
+
 def _initial_poses(sc: Scenario, V: NDArray[np.float64], r: float
                    ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
-    """Object pose resting on the ground and the palm flush on the most upward-facing face."""
+    """Object pose resting on the ground (its lowest contact sphere touching it, so that
+    nothing starts interpenetrated) and the palm flush on the most upward-facing face."""
     th = sc.object.theta
     c, s = np.cos(th), np.sin(th)
     Vr = np.column_stack([c * V[:, 0] - s * V[:, 1], s * V[:, 0] + c * V[:, 1]])
-    y_o = sc.environment.ground_height - float(Vr[:, 1].min())
+    C = _sphere_centres(V, r)
+    Cr_y = s * C[:, 0] + c * C[:, 1]
+    y_o = sc.environment.ground_height - float(min(Vr[:, 1].min(), Cr_y.min() - r))
     obj = np.array([sc.object.x, y_o, th])
     P = Vr + obj[:2]
     n = len(P)
@@ -216,7 +233,12 @@ def _initial_poses(sc: Scenario, V: NDArray[np.float64], r: float
     t_h = np.array([np.cos(theta_h), np.sin(theta_h)])
     # project the object centre on the face line, then offset by s_hand along t̂_h
     foot = mid + np.dot(obj[:2] - mid, t_h) * t_h
-    tcp = foot + sc.palm.s_hand * t_h
+    # lift the palm by how far the face's vertex spheres stick out of the face line, so that
+    # the palm starts touching, not interpenetrating
+    Cw = np.column_stack([c * C[:, 0] - s * C[:, 1], s * C[:, 0] + c * C[:, 1]]) + obj[:2]
+    k2 = (best + 1) % n
+    out = max(float(normal @ (Cw[best] - a)), float(normal @ (Cw[k2] - a))) + r
+    tcp = foot + sc.palm.s_hand * t_h + max(out, 0.0) * normal
     # unwrap θ_h to the object's branch so that hinge angles start continuous
     palm = np.array([tcp[0], tcp[1], float(np.arctan2(np.sin(theta_h), np.cos(theta_h)))])
     return obj, palm, best
@@ -226,8 +248,8 @@ def build_scene(sc: Scenario, camera_xml: str = "") -> Scene:
     """Compile the MuJoCo scene of scenario `sc` and put it in its initial state.
 
     `camera_xml` (from `ccr_replay.sim.camera.camera_mjcf`) is inserted in the worldbody.
-    The palm starts flush on the object's most upward-facing face with its impedance target
-    `sc.palm.press` deeper, i.e. pressing with about K·press.
+    The palm starts flush on the object's most upward-facing face, its impedance target on the
+    palm (the simulation then ramps the target `sc.palm.press` deeper, pressing with ~K·press).
     """
     shape = _resolve_shape(sc)
     V = np.asarray(shape.vertices, dtype=float)
@@ -253,13 +275,7 @@ def build_scene(sc: Scenario, camera_xml: str = "") -> Scene:
 
     # object vertex spheres, centres set back along the outward bisector by r
     vert_geoms = []
-    for i in range(n):
-        e1 = V[i] - V[i - 1]
-        e2 = V[(i + 1) % n] - V[i]
-        n1 = np.array([e1[1], -e1[0]]) / np.linalg.norm(e1)
-        n2 = np.array([e2[1], -e2[0]]) / np.linalg.norm(e2)
-        b = (n1 + n2) / np.linalg.norm(n1 + n2)
-        cpos = V[i] - r * b
+    for i, cpos in enumerate(_sphere_centres(V, r)):
         vert_geoms.append(
             f'<geom name="obj_v{i}" type="sphere" size="{_f(r)}" pos="{_vec(cpos[0], 0, cpos[1])}"'
             f' contype="0" conaffinity="0" group="3" rgba="1 1 1 0"/>'
@@ -397,10 +413,8 @@ def build_scene(sc: Scenario, camera_xml: str = "") -> Scene:
     obj, palm_pose, _ = _initial_poses(sc, V, r)
     data.qpos[scene.object_qpos] = obj
     data.qpos[scene.palm_qpos] = palm_pose
-    n_h = np.array([np.sin(palm_pose[2]), -np.cos(palm_pose[2])])
-    tgt = palm_pose.copy()
-    tgt[:2] += palm.press * n_h
-    data.ctrl[:3] = tgt
+    # the impedance target starts at the palm; `Simulation` ramps it `press` deeper
+    data.ctrl[:3] = palm_pose
     mujoco.mj_forward(model, data)
     Vp = scene.vertices_in_plane()
     if "wall_left" in walls and Vp[:, 0].min() < walls["wall_left"] - 1e-9:

@@ -35,10 +35,13 @@ def test_initial_placement_and_frames(sc):
     hand = s.palm_pose()
     assert hand[2] == pytest.approx(0.0, abs=1e-12)  # palm faces down (DESIGN §2)
     top = V[:, 1].max()
-    assert hand[1] == pytest.approx(top, abs=1e-12)  # TCP on the upper face
+    # TCP on the upper face, lifted by how far the vertex contact spheres (radius r, centres
+    # set back by r along the vertex bisector) stick out of it: r (1 − cos 60°) = r / 2
+    r = sc.solver.contact_radius
+    assert hand[1] == pytest.approx(top + r / 2, abs=1e-12)
     assert hand[0] == pytest.approx(s.object_pose()[0], abs=1e-12)
-    # the impedance target is `press` (4 mm) into the object along n̂_h = (0, −1)
-    assert s.target == pytest.approx([hand[0], hand[1] - 0.004, 0.0], abs=1e-12)
+    # the impedance target starts on the palm (Simulation ramps the press in)
+    assert s.target == pytest.approx(hand, abs=1e-12)
     # joint coordinates are P poses: the object body's world position is (x_o, 0, y_o)
     bid = s.model.geom_bodyid[s.object_mesh_geom]
     xo, yo, _ = s.object_pose()
