@@ -240,11 +240,7 @@ def merge_split_face(
     between the tag's quiet zone and the object's edges (a 15 cm triangle with a 45 mm tag).
     """
     flat, nh, nw = lattice
-    d = flat - mean
-    col = (np.square(d, out=d).sum(axis=1) <= float(distance) * float(distance)).reshape(nh, nw)
-    labels, n = ndimage.label(col & ~mask)
-    if n == 0:
-        return mask
+    thr2 = float(distance) * float(distance)
     grown = mask.copy()
     for _ in range(steps):
         g = grown.copy()
@@ -253,6 +249,16 @@ def merge_split_face(
         g[:, 1:] |= grown[:, :-1]
         g[:, :-1] |= grown[:, 1:]
         grown = g
+    # fast exit (same result): no same-colour point in the ring around the blob
+    ring = np.flatnonzero(grown & ~mask)
+    d = flat[ring] - mean
+    if not np.any(np.square(d, out=d).sum(axis=1) <= thr2):
+        return mask
+    d = flat - mean
+    col = (np.square(d, out=d).sum(axis=1) <= thr2).reshape(nh, nw)
+    labels, n = ndimage.label(col & ~mask)
+    if n == 0:
+        return mask
     near = np.zeros(n + 1, dtype=bool)
     near[labels[grown]] = True
     for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):

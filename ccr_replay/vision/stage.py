@@ -24,7 +24,7 @@ import pandas as pd
 from ccr_replay.vision.estimator import VisionEstimate, VisionEstimator
 from ccr_replay.vision.params import VisionParams
 
-__all__ = ["VisionStage", "VisionStageOutput"]
+__all__ = ["VisionStage", "VisionStageOutput", "build_stage"]
 
 
 @dataclass
@@ -110,3 +110,9 @@ class VisionStage:
         return VisionStageOutput(
             table=table, summary=summary, report=dict(summary), frame_overlays=self._overlays
         )
+
+
+def build_stage(params: VisionParams | None, ctx: Any) -> VisionStage:
+    """Factory in the pipeline's `StageSpec.build` shape: `ctx` has `camera_info` and
+    `camera_in_plane` (the pipeline's `StageContext`)."""
+    return VisionStage(params, ctx.camera_info, ctx.camera_in_plane)
