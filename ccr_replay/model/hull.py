@@ -393,20 +393,26 @@ def clip_polygon(vertices: ArrayLike, normals: ArrayLike, offsets: ArrayLike) ->
 
     Returns the (possibly empty, shape (0, 2)) clipped polygon, CCW if the input was.
     """
-    poly = [np.asarray(p, dtype=float) for p in np.asarray(vertices, dtype=float)]
-    for n, c in zip(np.atleast_2d(normals), np.atleast_1d(offsets), strict=True):
+    poly = [(float(x), float(y)) for x, y in np.asarray(vertices, dtype=float).reshape(-1, 2)]
+    rows = np.asarray(normals, dtype=float).reshape(-1, 2).tolist()
+    for (nx, ny), c in zip(rows, np.asarray(offsets, dtype=float).reshape(-1).tolist(),
+                           strict=True):
         if not poly:
             break
         out = []
-        for i, p in enumerate(poly):
-            q = poly[(i + 1) % len(poly)]
-            sp, sq = float(n @ p) - c, float(n @ q) - c
+        k = len(poly)
+        for i in range(k):
+            px, py = poly[i]
+            qx, qy = poly[(i + 1) % k]
+            sp = nx * px + ny * py - c
+            sq = nx * qx + ny * qy - c
             if sp <= 0:
-                out.append(p)
+                out.append((px, py))
             if (sp < 0 < sq) or (sq < 0 < sp):
-                out.append(p + (q - p) * (sp / (sp - sq)))
+                r = sp / (sp - sq)
+                out.append((px + (qx - px) * r, py + (qy - py) * r))
         poly = out
-    return np.array(poly).reshape(-1, 2)
+    return np.array(poly, dtype=float).reshape(-1, 2)
 
 
 def exact_hull(points: ArrayLike) -> np.ndarray:
