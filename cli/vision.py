@@ -88,7 +88,7 @@ def register(app: typer.Typer) -> None:
         ] = "sim",
         config: Annotated[
             Path | None,
-            typer.Option("--config", help="TOML file; its [vision] table overrides defaults."),
+            typer.Option("--config", help="TOML file whose `vision` table overrides the defaults."),
         ] = None,
         debug_frame: Annotated[
             int | None,
