@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ccr_replay.sim.errors import SimError
+from ccr_replay.sim.errors import SimError, SimFailureError
 
 __all__ = [
     "FIXTURES",
@@ -357,6 +357,9 @@ def verify_manifest(root: Path | None = None) -> list[str]:
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m ccr_replay.sim.datasets [--full --out DIR] [--only NAME ...] [--check]``.
 
+    Exit status: 0 done; 1 `--check` found a mismatch, or a `--full` trial failed in simulation
+    (the others are still written); 2 bad input (one-line error on stderr).
+
     This module is the one place in the library with an argv entry point, because the Makefile's
     `make datasets` runs it as a module; everything it does is callable from Python.
     """
@@ -390,9 +393,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             specs = full_set(root, args.format)
             if args.only:
                 specs = [s for s in specs if any(o in s.file for o in args.only)]
+            failed = []
             for spec in specs:
                 say(f"generating {out / spec.file}")
-                generate(spec, root, out)
+                try:
+                    generate(spec, root, out)
+                except SimFailureError as exc:  # keep going: one trial failing is not fatal
+                    say(f"ccr_replay.sim.datasets: {spec.scenario}: {exc}")
+                    failed.append(spec.scenario)
+            if failed:
+                say(f"ccr_replay.sim.datasets: {len(failed)} of {len(specs)} scenario(s) failed: "
+                    f"{', '.join(failed)}")
+                return 1
             return 0
         specs = list(FIXTURES)
         if args.only:
