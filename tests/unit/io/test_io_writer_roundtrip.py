@@ -148,7 +148,14 @@ def test_writer_refuses_existing_target_and_unknown_things(tmp_path):
 
 @pytest.mark.parametrize(
     ("fmt", "compression"),
-    [("bag", "bz2"), ("rosbag2-sqlite3", "zstd"), ("rosbag2-mcap", None), ("mcap", "lz4")],
+    [
+        ("bag", "bz2"),
+        ("rosbag2-sqlite3", "zstd"),
+        ("rosbag2-sqlite3", "zstd-message"),
+        ("rosbag2-mcap", None),
+        ("rosbag2-mcap", "zstd-file"),
+        ("mcap", "lz4"),
+    ],
 )
 def test_round_trip_through_our_reader(tmp_path, fmt, compression):
     """The same round trip read by `ccr_replay.io`'s own source layer (detection + decode)."""
