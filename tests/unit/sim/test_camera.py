@@ -365,3 +365,34 @@ def test_params_are_frozen() -> None:
     p = CameraParams()
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.width = 10  # type: ignore[misc]
+
+
+def test_a_missing_gl_driver_is_a_one_line_error_naming_the_packages(tmp_path: Path) -> None:
+    """Point glvnd at a non-existent EGL vendor file: the process has no usable EGL driver,
+    as on a machine without Mesa's EGL; the renderer must fail with one actionable line."""
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "nogl.py"
+    script.write_text(
+        "import numpy as np, mujoco\n"
+        "from ccr_replay.sim.camera import CameraParams, CameraSensor, camera_mjcf, CameraError\n"
+        "p = CameraParams()\n"
+        "m = mujoco.MjModel.from_xml_string("
+        "f'<mujoco><worldbody>{camera_mjcf(p)}</worldbody></mujoco>')\n"
+        "try:\n"
+        "    CameraSensor(m, p, np.random.default_rng(0))\n"
+        "except CameraError as e:\n"
+        "    print(e)\n"
+        "    raise SystemExit(2)\n"
+    )
+    env = {**os.environ, "MUJOCO_GL": "egl",
+           "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         env=env, timeout=120)
+    assert res.returncode == 2, res.stderr
+    lines = res.stdout.strip().splitlines()
+    assert len(lines) == 1
+    assert "libegl1 libgl1-mesa-dri libegl-mesa0" in lines[0]
+    assert "MUJOCO_GL=egl" in lines[0]
