@@ -364,7 +364,8 @@ def _check_failure(sim: Simulation, o: OracleSample, state: dict, prim: Primitiv
 def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
              duration: float | None = None,
              progress: Callable[[float, float], None] | None = None,
-             start_ns: int = 0, with_camera: bool = True) -> SimResult:
+             start_ns: int = 0, with_camera: bool = True,
+             compression: str | None = None) -> SimResult:
     """Run scenario `sc` and write its log to `out` in format `fmt` (see `ccr_replay.io`).
 
     Args:
@@ -372,6 +373,7 @@ def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
         progress: called as ``progress(t, t_end)`` about every 0.1 s of sim time.
         start_ns: log clock at sim time 0 [ns].
         with_camera: render the camera when the scenario enables one.
+        compression: the writer's compression for `fmt` (see `ccr_replay.io.LogWriter`).
 
     Returns the `SimResult` (commands, oracle trace). Raises `SimFailureError` (after closing and
     moving the valid partial log into place) when the controlled system fails.
@@ -397,7 +399,7 @@ def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
     wall0 = time.perf_counter()
     n_msgs = 0
     try:
-        with LogWriter(tmp_out, fmt) as w:
+        with LogWriter(tmp_out, fmt, compression=compression) as w:
             try:
                 _run(sim, w, rec, commands, t_end, progress)
             except SimFailureError as exc:

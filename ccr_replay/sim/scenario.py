@@ -132,6 +132,8 @@ class PalmSpec:
     damping: tuple[float, float, float] = (22.0, 22.0, 4.0)  #: N s/m, N s/m, N m s/rad
     s_hand: float = 0.0  #: m, initial s_h along the upper face
     press: float = 0.004  #: m, initial target depth into the object
+    face: int | None = None  #: object face (vertex i → i+1) the palm starts on; None: the
+    #: most upward-facing one
 
 
 @dataclass(frozen=True)
@@ -354,6 +356,8 @@ def _check_physical(r: Mapping[str, Any], origin: str) -> None:
         raise ScenarioError(f"{origin}: [environment]: 'wall_left' must be < 'wall_right'")
     _num(palm.half_length, f"{origin}: [palm]: key 'half_length'", positive=True)
     _num(palm.mass, f"{origin}: [palm]: key 'mass'", positive=True)
+    if palm.face is not None and palm.face < 0:
+        raise ScenarioError(f"{origin}: [palm]: key 'face' must be >= 0, got {palm.face}")
     for k, v in zip(("x", "y", "theta"), palm.stiffness, strict=True):
         _num(v, f"{origin}: [palm]: key 'stiffness' ({k})", positive=True)
     _num(rates.timestep, f"{origin}: [rates]: key 'timestep'", positive=True)

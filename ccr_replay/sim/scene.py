@@ -221,8 +221,13 @@ def _initial_poses(sc: Scenario, V: NDArray[np.float64], r: float
     for i in range(n):
         e = P[(i + 1) % n] - P[i]
         normal = np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward for CCW
-        if normal[1] > best_ny:
+        if normal[1] > best_ny + 1e-9:
             best, best_ny = i, float(normal[1])
+    if sc.palm.face is not None:
+        if sc.palm.face >= n:
+            raise ScenarioError(f"{sc.source}: [palm]: key 'face': the shape has {n} faces "
+                                f"(0..{n - 1}), got {sc.palm.face}")
+        best = int(sc.palm.face)
     a, b = P[best], P[(best + 1) % n]
     e = (b - a) / np.linalg.norm(b - a)
     normal = np.array([e[1], -e[0]])

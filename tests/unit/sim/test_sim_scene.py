@@ -114,3 +114,18 @@ def test_palm_tag_pose_matches_the_model(sc):
     geom_R = d.geom_xmat[gid].reshape(3, 3)
     assert geom_R[:, 0] == pytest.approx((R_base_ee @ R)[:, 0], abs=1e-9)
     assert geom_R[:, 2] == pytest.approx((R_base_ee @ R)[:, 1], abs=1e-9)
+
+
+def test_palm_face_choice(sc):
+    square = replace(sc, object=replace(sc.object, shape="square", theta=0.0))
+    # default: the most upward-facing face, the top (face 2 of the CCW square)
+    assert build_scene(square).palm_pose()[2] == pytest.approx(0.0, abs=1e-12)
+    # face 1 is the right face (outward normal +x): n̂_h = −x̂ ⇒ θ_h = −90° (DESIGN §2)
+    right = replace(square, palm=replace(square.palm, face=1))
+    s = build_scene(right)
+    assert s.palm_pose()[2] == pytest.approx(-math.pi / 2, abs=1e-12)
+    assert s.palm_pose()[0] > s.vertices_in_plane()[:, 0].max()  # beside the right face
+    from ccr_replay.sim import ScenarioError
+
+    with pytest.raises(ScenarioError, match="'face'"):
+        build_scene(replace(square, palm=replace(square.palm, face=4)))
