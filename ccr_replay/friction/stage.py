@@ -55,7 +55,7 @@ class FrictionEstimate:
     ground: the ground cone (polygon, split rows over (F_x, F_y, τ) in P).
     hand_mode: "none" (F_n ≤ contact_force), "stick", "slide_positive", "slide_negative"
         (sign of d s_h/dt). ground_mode: "stick", "slide_positive", "slide_negative" (sign of
-        the object's x velocity; "stick" while the hand is not in contact).
+        the object's x velocity), from the ground rows whether the hand touches or not.
     walls_allowed: whether ground constraints are frozen; wall_left, wall_right: wall contact.
     hand_slack, ground_slack: (positive, negative) max(A·w − b) [N] of the last sample.
     """
@@ -182,11 +182,9 @@ class FrictionEstimator:
             hand_mode = "none"
         sp, sn, _ = self.ground.cone.slack(f_x, f_y)
         ground_slack = (sp, sn)
-        if in_contact:
-            ground_mode = self._ground_latch.update(t, sp, sn)
-        else:
-            self._ground_latch.reset()
-            ground_mode = "stick"
+        # also without hand contact: a near-zero force sits at the hull's origin vertex, so the
+        # ground "may slide" — no information is no licence to call a stick (§3.1)
+        ground_mode = self._ground_latch.update(t, sp, sn)
         left = right = False
         if walls_allowed and in_contact:
             left, right = detect_walls(sp, sn, p.wall.violation)
