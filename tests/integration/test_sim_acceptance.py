@@ -163,6 +163,14 @@ def test_log_contents_match_the_oracle(pivot):
     # quantisation of the raw F/T (1/160 N) shows in the hand-frame normal force
     fn = wrench["f_normal"].to_numpy() * 160.0
     assert np.max(np.abs(fn - np.round(fn))) < 1e-6
+    # the published hand pose (PoseStamped in `base`, read back through the io's `sim`
+    # profile) is the oracle's TCP pose plus 0.1 mm / 0.05 deg noise: 5 sigma bounds
+    for col, tol in (("x_h", 5e-4), ("y_h", 5e-4), ("theta_h", 5 * np.radians(0.05))):
+        true = np.interp(pose["t"], oracle["t"], oracle[col])
+        assert np.max(np.abs(pose[col].to_numpy() - true)) < tol
+    # and the wrench's hand-frame normal force is the oracle's palm normal force (same sign)
+    fn_true = np.interp(wrench["t"], oracle["t"], oracle["hand_f_normal"])
+    assert np.median(np.abs(wrench["f_normal"].to_numpy() - fn_true)) < 0.5
     assert list(commands["event"]) == ["start", "stop", "start", "stop"]
     assert list(commands["primitive"]) == ["pivot"] * 4
 

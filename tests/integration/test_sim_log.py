@@ -124,3 +124,32 @@ def test_cli_bad_scenario_key(tmp_path, monkeypatch, capsys):
     assert "mu_hands" in err and str(bad) in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o.mcap").exists()
+
+
+def test_palm_losing_contact_is_a_failure(tmp_path):
+    # a square resting flush on the ground (stable without the palm); a jog lifts the palm 5 cm
+    # off, and the pivot that follows finds no contact: the min-normal constraint lowers the
+    # target by ~0.125 mm per step, far too slowly to touch again within 0.25 s
+    text = """
+[scenario]
+settle = 0.2
+[object]
+shape = "square"
+[[primitive]]
+name = "jog"
+jog = [0.0, 0.05, 0.0]
+duration = 0.5
+ramp = 0.5
+[[primitive]]
+name = "pivot"
+delta_theta_o = 0.1
+duration = 2.0
+"""
+    path = tmp_path / "lift.toml"
+    path.write_text(text)
+    with pytest.raises(SimFailureError, match="lost contact") as err:
+        simulate(load_scenario(path), tmp_path / "lift.mcap", "mcap")
+    assert err.value.primitive == "pivot" and err.value.index == 1
+    assert 0.7 < err.value.t < 1.1  # pivot starts at 0.7 s; the failure after 0.25 s of it
+    with open_log(tmp_path / "lift.mcap") as log:
+        assert len(log.oracle()) > 100
