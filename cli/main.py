@@ -1,6 +1,8 @@
 """Entry point of the `ccr-replay` command line.
 
-Each sub-command lives in its own module of this package and exposes `register(app)`. Errors
+Each sub-command lives in its own module of this package, named as the command, and exposes
+`register(app)`. Modules are imported only when their command runs (or for `--help`), so that a
+command does not pay for the imports of all the others (matplotlib, MuJoCo, GTSAM, ...). Errors
 derived from `ccr_replay.errors.CcrReplayError` become one line on stderr and exit code 2.
 """
 
@@ -8,20 +10,14 @@ from __future__ import annotations
 
 import importlib
 import sys
+from typing import Any
 
 import typer
+import typer.core
 
 from ccr_replay.errors import CcrReplayError
 
-app = typer.Typer(
-    name="ccr-replay",
-    help="Replay and score contact configuration regulation estimators on robot logs.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
-
-# Command modules, in the order `--help` lists them.
+# Command modules (module name = command name), in the order `--help` lists them.
 _COMMAND_MODULES = (
     "info",
     "export",
@@ -36,8 +32,34 @@ _COMMAND_MODULES = (
     "calibrate",
 )
 
-for _name in _COMMAND_MODULES:
-    importlib.import_module(f"ccr_replay_cli.{_name}").register(app)
+
+class _LazyCommandGroup(typer.core.TyperGroup):
+    """A command group that imports a command's module only when the command is looked up."""
+
+    def list_commands(self, ctx: typer.Context) -> list[str]:
+        return list(_COMMAND_MODULES)
+
+    def get_command(self, ctx: typer.Context, cmd_name: str) -> Any:
+        if cmd_name not in _COMMAND_MODULES:
+            return None
+        single = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+        importlib.import_module(f"ccr_replay_cli.{cmd_name}").register(single)
+        return typer.main.get_command(single)
+
+
+app = typer.Typer(
+    cls=_LazyCommandGroup,
+    name="ccr-replay",
+    help="Replay and score contact configuration regulation estimators on robot logs.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+@app.callback()
+def _main() -> None:
+    """Replay and score contact configuration regulation estimators on robot logs."""
 
 
 def run() -> None:
@@ -52,17 +74,17 @@ def run() -> None:
         sys.exit(130)
     except SystemExit:
         raise
-    except Exception as exc:  # click usage errors arrive here in non-standalone mode
-        import click
-
-        if isinstance(exc, click.exceptions.Exit):
-            sys.exit(exc.exit_code)
-        if isinstance(exc, click.ClickException):
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        print("ccr-replay: aborted", file=sys.stderr)
+        sys.exit(130)
+    except Exception as exc:
+        # Usage errors (typer's vendored click exceptions) arrive here in non-standalone mode;
+        # they carry their own message and exit code.
+        if hasattr(exc, "show") and hasattr(exc, "exit_code"):
             exc.show()
             sys.exit(2)
-        if isinstance(exc, click.exceptions.Abort):
-            print("ccr-replay: aborted", file=sys.stderr)
-            sys.exit(130)
         raise
 
 
