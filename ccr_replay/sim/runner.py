@@ -219,9 +219,11 @@ class Simulation:
         r = sc.rates
         self.dt = r.timestep
         self.sensor_steps = round(1.0 / (r.sensor_hz * self.dt))
+        self.pose_steps = round(1.0 / (r.pose_hz * self.dt))
         self.control_steps = round(1.0 / (r.control_hz * self.dt))
         self.oracle_steps = round(1.0 / (r.oracle_hz * self.dt))
-        self.tick = math.gcd(self.sensor_steps, math.gcd(self.control_steps, self.oracle_steps))
+        self.tick = math.gcd(math.gcd(self.sensor_steps, self.pose_steps),
+                             math.gcd(self.control_steps, self.oracle_steps))
         self.ft = FTSensor(sc.noise, rng_ft, r.sensor_hz)
         self.pose_sensor = PoseSensor(sc.noise, rng_pose)
         self.clock = StampClock(sc.noise, rng_stamp)
@@ -272,9 +274,9 @@ class Simulation:
             s_ground=self.s_ground(o), ground_vertices=gv, com=o.com, lowest_vertex=low,
             walls=dict(self.scene.walls), hand_segment=segment)
 
-    def read_sensors(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """F/T reading (force xyz, torque xyz in `ee`) and hand pose reading (P), from the
-        current oracle sample (call `observe` first)."""
+    def read_ft(self) -> NDArray[np.float64]:
+        """F/T reading (force xyz, torque xyz in `ee`, environment on hand, about the TCP)
+        from the current oracle sample (call `observe` first)."""
         o = self.oracle
         th = o.hand_pose[2]
         n_h = np.array([math.sin(th), -math.cos(th)])
@@ -282,10 +284,14 @@ class Simulation:
         env = o.hand_env_wrench
         true_ee = np.array([env[:2] @ n_h, env[:2] @ t_h, 0.0, 0.0, 0.0, env[2]])
         ft = self.ft.measure(true_ee)
-        pose = self.pose_sensor.measure(self.scene.palm_pose())
         self.last_wrench_hand = np.array([-ft[0], -ft[1], -ft[5]])
+        return ft
+
+    def read_pose(self) -> NDArray[np.float64]:
+        """Hand pose reading (x_h, y_h, θ_h) in P."""
+        pose = self.pose_sensor.measure(self.scene.palm_pose())
         self.last_pose = pose
-        return ft, pose
+        return pose
 
     def control(self, t_rel: float) -> None:
         """One controller step: QP, then move (and clip) the impedance target.
@@ -516,14 +522,17 @@ def _run(sim: Simulation, w: LogWriter, rec: _Recorder, commands: list[CommandRe
             begin(seg)
         t0, _t1, idx, spec = sched[seg]
         sensor_due = sim.steps % sim.sensor_steps == 0
+        pose_due = sim.steps % sim.pose_steps == 0
         oracle_due = sim.steps % sim.oracle_steps == 0
         if sensor_due or oracle_due or sim.steps % sim.control_steps == 0:
             o = sim.observe()
         if sensor_due:
-            ft, pose = sim.read_sensors()
+            ft = sim.read_ft()
             h_ns, l_ns = sim.clock.stamps(t)
             w.write("/ccr/ft_wrench", "geometry_msgs/msg/WrenchStamped", l_ns,
                     msgs.wrench_msg(h_ns, ft[:3], ft[3:]))
+        if pose_due:
+            pose = sim.read_pose()
             h_ns, l_ns = sim.clock.stamps(t)
             w.write("/ccr/ee_pose", "geometry_msgs/msg/PoseStamped", l_ns,
                     msgs.pose_msg(h_ns, pose))

@@ -141,7 +141,8 @@ class RatesSpec:
     """Physics step and the rates of sensors, controller and oracle."""
 
     timestep: float = 0.0005  #: s, MuJoCo step (DESIGN §12)
-    sensor_hz: float = 200.0  #: F/T and hand pose
+    sensor_hz: float = 200.0  #: F/T sensor
+    pose_hz: float = 200.0  #: hand pose (proprioception)
     control_hz: float = 100.0  #: QP controller
     oracle_hz: float = 200.0  #: /ccr/sim/state
 
@@ -361,7 +362,7 @@ def _check_physical(r: Mapping[str, Any], origin: str) -> None:
     for k, v in zip(("x", "y", "theta"), palm.stiffness, strict=True):
         _num(v, f"{origin}: [palm]: key 'stiffness' ({k})", positive=True)
     _num(rates.timestep, f"{origin}: [rates]: key 'timestep'", positive=True)
-    for key in ("sensor_hz", "control_hz", "oracle_hz"):
+    for key in ("sensor_hz", "pose_hz", "control_hz", "oracle_hz"):
         hz = _num(getattr(rates, key), f"{origin}: [rates]: key '{key}'", positive=True)
         steps = 1.0 / (hz * rates.timestep)
         if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:

@@ -153,3 +153,15 @@ duration = 2.0
     assert 0.7 < err.value.t < 1.1  # pivot starts at 0.7 s; the failure after 0.25 s of it
     with open_log(tmp_path / "lift.mcap") as log:
         assert len(log.oracle()) > 100
+
+
+def test_sensor_rates_are_independent(tmp_path):
+    text = PIVOT.read_text().replace("[friction]", "[rates]\npose_hz = 100.0\nsensor_hz = 400.0"
+                                     "\n\n[friction]")
+    path = tmp_path / "rates.toml"
+    path.write_text(text)
+    res = simulate(load_scenario(path), tmp_path / "rates.mcap", "mcap", duration=0.5)
+    with open_log(res.path) as log:
+        assert len(log.hand_pose()) == round(0.5 * 100)
+        assert len(log.wrench()) == round(0.5 * 400)
+        assert len(log.oracle()) == round(0.5 * 200)
