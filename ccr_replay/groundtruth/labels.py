@@ -59,9 +59,14 @@ class LabelParams:
         palm_half_length: l, half the palm length [m] (DESIGN §2).
         wall_left_x, wall_right_x: wall positions x in P [m]; None = no such wall.
         wall_contact_margin: extreme vertex within this of a wall → wall contact [m].
-        slip_speed: |slip velocity| above this → slide, else stick [m/s]. 2 mm/s: twice the
-            99.9th percentile of a static object's smoothed material-point speed, and ≤ 1/2.5
-            of the slowest commanded slide (10 mm in ≤ 2 s = 5 mm/s).
+        slip_speed: |slip velocity| above this → slide, else stick [m/s]. 2.5 mm/s: above the
+            99.9th percentile (~1.1 mm/s) of a static object's smoothed material-point speed
+            at the MuJoCo fixtures' noise level, and 2/3 of the slowest commanded slide
+            (10 mm in 2.6 s ≈ 3.8 mm/s; test_gt_labels.py checks both).
+        slip_window: the slip velocity is averaged over this centred window [s] before the
+            threshold (≈ 7 frames at 30 Hz: √7 ≈ 2.6× less noise; its ±0.1 s lag stays inside
+            the 0.15 s transition window). On the fixtures it lifts the hand-mode agreement
+            with the oracle, e.g. wall_c 90.4 % → 95.3 % (docs/groundtruth.md).
     """
 
     h_ground: float | None = None
@@ -73,7 +78,8 @@ class LabelParams:
     wall_left_x: float | None = None
     wall_right_x: float | None = None
     wall_contact_margin: float = 0.002
-    slip_speed: float = 0.002
+    slip_speed: float = 0.0025
+    slip_window: float = 0.2
 
 
 def _mode(geometry: str, v: float, thr: float) -> str:
@@ -82,6 +88,23 @@ def _mode(geometry: str, v: float, thr: float) -> str:
     if abs(v) <= thr:
         return "stick"
     return "slide_positive" if v > 0 else "slide_negative"
+
+
+def _window_mean(t: np.ndarray, v: np.ndarray, geometry: list[str], half: float) -> np.ndarray:
+    """Centred moving average of v over |t' − t| ≤ half, over frames of the same geometry."""
+    if half <= 0:
+        return v.copy()
+    out = np.full(len(v), np.nan)
+    lo = np.searchsorted(t, t - half - 1e-9, side="left")
+    hi = np.searchsorted(t, t + half + 1e-9, side="right")
+    for k in range(len(v)):
+        if not np.isfinite(v[k]):
+            continue
+        seg = v[lo[k]:hi[k]]
+        same = np.array([g == geometry[k] for g in geometry[lo[k]:hi[k]]])
+        vals = seg[same & np.isfinite(seg)]
+        out[k] = float(np.mean(vals)) if vals.size else v[k]
+    return out
 
 
 def _cross_w(omega: float, r: np.ndarray) -> np.ndarray:
@@ -170,7 +193,7 @@ def compute_labels(
             ground_x[k] = pt[0]
             slip["ground"][k] = obj_point_velocity(pt)[0]
         cols["ground_geometry"].append(geom)
-        cols["ground_mode"].append(_mode(geom, slip["ground"][k], p.slip_speed))
+        cols["ground_mode"].append("")
 
         # ---- walls
         for name, wx, sign in (("wall_left", p.wall_left_x, -1.0), ("wall_right", p.wall_right_x,
@@ -188,7 +211,7 @@ def compute_labels(
                         geom, pt = "point", V[int(np.argmin(gap))]
                     slip[name][k] = obj_point_velocity(pt)[1]
             cols[f"{name}_geometry"].append(geom)
-            cols[f"{name}_mode"].append(_mode(geom, slip[name][k], p.slip_speed))
+            cols[f"{name}_mode"].append("")
 
         # ---- hand
         hp = hand_pose[k]
@@ -234,7 +257,17 @@ def compute_labels(
                 vh = hand_velocity[k, :2] + _cross_w(hand_velocity[k, 2], pt - rh)
                 slip["hand"][k] = float(th @ (vh - obj_point_velocity(pt)))
         cols["hand_geometry"].append(geom)
-        cols["hand_mode"].append(_mode(geom, slip["hand"][k], p.slip_speed))
+        cols["hand_mode"].append("")
+
+    # modes from the slip velocity averaged over ±slip_window/2 (same contact geometry only)
+    for c in CONTACTS:
+        geo = cols[f"{c}_geometry"]
+        avg = _window_mean(t, slip[c], geo, 0.5 * p.slip_window)
+        cols[f"{c}_mode"] = [
+            "unknown" if g == "unknown" else _mode(g, float(v), p.slip_speed)
+            for g, v in zip(geo, avg, strict=True)
+        ]
+        slip[c] = avg
 
     first = np.flatnonzero(np.isfinite(ground_x))
     s_ground = ground_x - (ground_x[first[0]] if first.size else np.nan)
