@@ -43,6 +43,10 @@ def _acceptance(sc, res) -> None:
     ratio = np.linalg.norm(net, axis=1) / np.maximum(hand, 1e-9)
     print(f"quasi-static: net force < 5% of hand force in {np.mean(ratio[moving] < 0.05):.1%} "
           "of commanded-motion samples (need >= 95%)")
+    radius = float(np.max(np.linalg.norm(tr.vertices[0] - tr.vertices[0].mean(axis=0), axis=1)))
+    tq = np.abs(tr.net_torque) / np.maximum(hand * radius, 1e-9)
+    print(f"quasi-static: net torque about the COM < 5% of |hand force| x object radius "
+          f"({radius * 100:.1f} cm) in {np.mean(tq[moving] < 0.05):.1%} of those samples")
     realised = []
     for c in res.commands:
         for var, cmd in c.commanded.items():

@@ -47,7 +47,8 @@ class OracleSample:
     wrench: noise-free hand-on-object wrench (F_x, F_y, τ about the TCP) [N, N, N m];
     hand_env_wrench: environment-on-hand wrench in P about the TCP (what the F/T feels);
     ground_x: x of the ground contact point (vertex, or centre of the contact edge, or the
-    lowest vertex while off the ground) [m].
+    lowest vertex while off the ground) [m]; net_torque: torque about the object's COM of all
+    contact forces on it (gravity has none there) [N m].
     """
 
     t: float
@@ -60,6 +61,7 @@ class OracleSample:
     hand_env_wrench: NDArray[np.float64]
     contacts: dict[str, ContactInfo]
     com: NDArray[np.float64]
+    net_torque: float = 0.0  #: N m, torque of all contact forces on the object about its COM
 
 
 def _wrap(a: float) -> float:
@@ -135,6 +137,10 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
     bodyid = st["bodyid"]
 
     fsum = {name: [0.0, 0.0] for name in CONTACT_NAMES}
+    c_o, s_o = math.cos(opose[2]), math.sin(opose[2])
+    comx = float(opose[0]) + c_o * scene.com[0] - s_o * scene.com[1]
+    comy = float(opose[1]) + s_o * scene.com[0] + c_o * scene.com[1]
+    net_torque = 0.0
     hand_torque = 0.0  # torque about the TCP of the palm's forces on the object
     eh = [0.0, 0.0, 0.0]  # palm against ground / walls: environment on hand (F_x, F_y, τ)
     nc = d.ncon
@@ -164,6 +170,7 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
                     fx, fy, other = -fx, -fy, g2
                 else:
                     other = g1
+                net_torque += (pos[i][0] - comx) * fy - (pos[i][2] - comy) * fx
                 if int(bodyid[other]) == palm_body:
                     acc = fsum["hand"]
                     acc[0] += fx
@@ -261,5 +268,5 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
         object_pose=np.array([opose[0], opose[1], _wrap(opose[2])]),
         s_hand=float(t_h @ (r_h - opose[:2])),
         ground_x=ground_x, vertices=V, wrench=wrench, hand_env_wrench=env_on_hand,
-        contacts=contacts, com=com,
+        contacts=contacts, com=com, net_torque=net_torque,
     )

@@ -64,8 +64,8 @@ class OracleTrace:
     wrench: noise-free hand-on-object (F_x, F_y, τ) [N, N, N m]; force[c]: (F_x, F_y) of
     contact c on the object [N]; geometry[c] (0 none, 1 point, 2 flush); mode[c] (0 none,
     1 stick, 2 slide +, 3 slide −); slip[c] [m/s]; f_normal[c], f_tangent[c] [N];
-    command: index of the executing primitive (−1 idle); ground_vertex_x: (n, N) vertex x [m];
-    vertices: (n, N, 2) in P [m].
+    command: index of the executing primitive (−1 idle); vertices: (n, N, 2) in P [m];
+    weight: m·g [N]; net_torque: torque of all contact forces about the COM [N m].
     """
 
     t: NDArray[np.float64]
@@ -83,6 +83,7 @@ class OracleTrace:
     command: NDArray[np.int64]
     vertices: NDArray[np.float64]
     weight: float
+    net_torque: NDArray[np.float64] | None = None
 
 
 @dataclass
@@ -146,7 +147,7 @@ class _Recorder:
             {c: cs[c].slip_velocity for c in CONTACT_NAMES},
             {c: cs[c].f_normal for c in CONTACT_NAMES},
             {c: cs[c].f_tangent for c in CONTACT_NAMES},
-            command, o.vertices,
+            command, o.vertices, o.net_torque,
         ))
 
     def trace(self, weight: float) -> OracleTrace:
@@ -173,7 +174,7 @@ class _Recorder:
             s_hand=np.array(col(3)), s_ground=np.array(col(4)), wrench=np.array(col(5)),
             force=per(6), geometry=per(7, int), mode=per(8, int), slip=per(9),
             f_normal=per(10), f_tangent=per(11), command=np.array(col(12), dtype=int),
-            vertices=np.array(col(13)), weight=weight)
+            vertices=np.array(col(13)), weight=weight, net_torque=np.array(col(14)))
 
 
 def _schedule(sc: Scenario) -> list[tuple[float, float, int, PrimitiveSpec | None]]:

@@ -62,6 +62,11 @@ def test_quasi_static_during_commanded_motion(run, request):
     ratio = _net_force_ratio(tr)[moving]
     # issue 4: net wrench below 5% of the hand force for >= 95% of the samples
     assert np.mean(ratio < 0.05) >= 0.95
+    # the torque part, made a force by the object's radius (largest vertex distance from the
+    # centroid): |net torque about the COM| < 5% of |hand force| · radius
+    radius = float(np.max(np.linalg.norm(tr.vertices[0] - tr.vertices[0].mean(axis=0), axis=1)))
+    hand = np.maximum(np.linalg.norm(tr.wrench[:, :2], axis=1), 1e-9)
+    assert np.mean((np.abs(tr.net_torque) / (hand * radius))[moving] < 0.05) >= 0.95
 
 
 def test_pivot_sticks_and_realises_the_command(pivot):
