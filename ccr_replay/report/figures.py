@@ -97,12 +97,18 @@ def traces_figure(
     t = ts["t"].to_numpy(float)
     for ax, (q, label, scale, key) in zip(axes, rows, strict=True):
         _shade_commands(ax, commands, key)
-        ax.plot(t, ts[f"{truth}_{q}"].to_numpy(float) * scale, color=GT_COLOUR, lw=1.2,
-                label=source_name(truth))
+        ref = ts[f"{truth}_{q}"].to_numpy(float)
+        if q == "theta_o":
+            ref = _unwrap_nan(ref)
+        ax.plot(t, ref * scale, color=GT_COLOUR, lw=1.2, label=source_name(truth))
         for src in estimates:
             col = f"{src}_{q}"
             if col in ts.columns:
-                ax.plot(t, ts[col].to_numpy(float) * scale, lw=1.0,
+                v = ts[col].to_numpy(float)
+                if q == "theta_o":  # drawn on the truth's branch: truth + wrap(est − truth)
+                    d = np.mod(v - ref + np.pi, 2 * np.pi) - np.pi
+                    v = np.where(np.isfinite(ref), ref + d, _unwrap_nan(v))
+                ax.plot(t, v * scale, lw=1.0,
                         color=ESTIMATE_COLOURS.get(src, "#1f5fbf"), label=source_name(src))
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -113,6 +119,18 @@ def traces_figure(
     axes[0].legend(handles, labels, loc="upper left", fontsize=8, ncol=4)
     axes[-1].set_xlabel("t [s]")
     return fig
+
+
+def _unwrap_nan(a: np.ndarray) -> np.ndarray:
+    """Angles [rad] unwrapped over their finite samples (NaN kept), shifted by a multiple of 2π
+    so that their median lies in (−π, π]: continuous traces without ±π jumps."""
+    out = np.array(a, dtype=float)
+    m = np.isfinite(out)
+    if m.any():
+        out[m] = np.unwrap(out[m])
+        k = np.round(np.median(out[m]) / (2 * np.pi))
+        out[m] -= 2 * np.pi * k
+    return out
 
 
 def _runs(values: Sequence[object], t: np.ndarray) -> list[tuple[float, float, object]]:
