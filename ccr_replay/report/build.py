@@ -341,7 +341,37 @@ def _frames_section(arc: Archive) -> Section:
     fig = figs.frames_figure(images, keep, cam)
     if fig is not None:
         sec.figures.append(("frames", fig))
+    _vision_debug(sec, images, keep, cam, (res.get("config") or {}).get("vision"))
     return sec
+
+
+def _vision_debug(sec: Section, images: list[np.ndarray], recs: list[dict[str, Any]],
+                  cam: dict[str, Any], vision_cfg: dict[str, Any] | None) -> None:
+    """App. B step figure (`ccr_replay.report.vision_figures`) on the first frame with a vision
+    estimate, re-run from the archived frame, seeded at the estimate's projected centre."""
+    k = next((i for i, r in enumerate(recs) if r.get("vis_vertices")), None)
+    mod = _optional_module("vision_figures")
+    if k is None or mod is None or not hasattr(mod, "vision_debug_figure"):
+        return
+    try:
+        from ccr_replay.config import override
+        from ccr_replay.vision import VisionParams, run_heuristic
+
+        params = override(VisionParams(), vision_cfg or {}, prefix="vision.")
+        rec = recs[k]
+        verts = np.asarray(rec["vis_vertices"], dtype=float)
+        centre = verts.mean(axis=0)
+        # Candidate seeds on the face between the centre and each vertex (the tag sits at the
+        # centre, where a seed only fills a tag cell), then the centre itself.
+        cands = np.vstack([centre + 0.6 * (verts - centre), centre[None, :]])
+        seed = figs.project_plane_points(cands, np.asarray(cam["K"], float),
+                                         np.asarray(cam["T_plane_camera"], float),
+                                         float(rec.get("z_face") or 0.0))
+        result = run_heuristic(images[k], seed, params)
+        sec.figures.append(("vision_steps", mod.vision_debug_figure(
+            images[k], result, title=f"vision heuristic (App. B) at t = {rec['t']:.2f} s")))
+    except Exception as exc:  # a debug figure must never cost the report
+        sec.missing.append(f"vision step figure failed: {type(exc).__name__}: {exc}")
 
 
 def _timings_section(arc: Archive) -> Section:
