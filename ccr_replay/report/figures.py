@@ -337,11 +337,13 @@ def frames_figure(
     for ax, img, rec in zip(axes, images, records, strict=False):
         ax.imshow(img[:, :, ::-1])
         z = float(rec.get("z_face") or 0.0)
+        seen: list[np.ndarray] = []
         for key, colour, style in (("gt_vertices", "black", "-"), ("vis_vertices", "#49a6e9", "--"),
                                    ("kin_vertices", "#1f5fbf", "-")):
             v = rec.get(key)
             if v:
                 uv = project_plane_points(np.asarray(v, dtype=float), K, T, z)
+                seen.append(uv)
                 uv = np.vstack([uv, uv[:1]])
                 ax.plot(uv[:, 0], uv[:, 1], style, color=colour, lw=1.4)
         hand = rec.get("hand")
@@ -360,6 +362,15 @@ def frames_figure(
                             arrowprops={"arrowstyle": "->", "color": "#1f5fbf", "lw": 1.8})
         ax.set_xlim(0, w)
         ax.set_ylim(h, 0)
+        pts = np.vstack(seen) if seen else np.zeros((0, 2))
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if len(pts):  # zoom on the object (half the image, same aspect), kept inside the frame
+            cu, cv = pts.mean(axis=0)
+            hw, hh = w / 4, h / 4
+            u0 = float(np.clip(cu - hw, 0, w - 2 * hw))
+            v0 = float(np.clip(cv - hh, 0, h - 2 * hh))
+            ax.set_xlim(u0, u0 + 2 * hw)
+            ax.set_ylim(v0 + 2 * hh, v0)
         ax.set_title(f"t = {float(rec['t']):.2f} s", fontsize=8)
     return fig
 
