@@ -68,12 +68,6 @@ def _wrap(a: float) -> float:
     return float(np.arctan2(np.sin(a), np.cos(a)))
 
 
-def _point_velocity(pose: NDArray[np.float64], vel: NDArray[np.float64],
-                    p: NDArray[np.float64]) -> NDArray[np.float64]:
-    d = p - pose[:2]
-    return vel[:2] + vel[2] * np.array([-d[1], d[0]])
-
-
 def _faces(scene: Scene) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Outward unit face normals (N, 2) and offsets (N,) of the polygon in the object frame."""
     cached = getattr(scene, "_faces_cache", None)
@@ -129,10 +123,8 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
                          opose[1] + so * Vo[:, 0] + co * Vo[:, 1]])
     th = float(hpose[2])
     ct, sn = math.cos(th), math.sin(th)
-    t_h = np.array([ct, sn])
     n_h = np.array([sn, -ct])
     rhx, rhy = float(hpose[0]), float(hpose[1])
-    r_h = hpose[:2]
     obj_body, palm_body, env_of_geom = st["obj_body"], st["palm_body"], st["env"]
     bodyid = st["bodyid"]
 
@@ -193,63 +185,84 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
     env_on_hand -= wrench
 
     contacts: dict[str, ContactInfo] = {}
+    # Geometry with plain floats: the polygons have a handful of vertices.
+    Vl = V.tolist()
+    oxv, oyv, wov = float(ovel[0]), float(ovel[1]), float(ovel[2])
+    ox, oy = float(opose[0]), float(opose[1])
+
+    def obj_vel(px: float, py: float) -> tuple[float, float]:
+        return oxv - wov * (py - oy), oyv + wov * (px - ox)
+
     # hand: object vertices on the palm face, palm ends on the object
-    rel_v = V - r_h
-    on_palm = (rel_v @ n_h <= tolerance) & (np.abs(rel_v @ t_h) <= scene.palm_half_length)
-    verts = [int(i) for i in np.flatnonzero(on_palm)]
-    locs = [V[i] for i in verts]
+    l = scene.palm_half_length
+    locs: list[tuple[float, float, float]] = []  # (offset along t_h, x, y)
+    verts = []
+    for i, (vx, vy) in enumerate(Vl):
+        dx, dy = vx - rhx, vy - rhy
+        along = dx * ct + dy * sn
+        if dx * sn - dy * ct <= tolerance and abs(along) <= l:
+            locs.append((along, vx, vy))
+            verts.append(i)
     FN, FD = _faces(scene)
+    FNl, FDl = FN.tolist(), FD.tolist()
     for sgn in (-1.0, 1.0):
-        end = r_h + sgn * scene.palm_half_length * t_h
-        dp = end - opose[:2]
-        p_obj = np.array([co * dp[0] + so * dp[1], -so * dp[0] + co * dp[1]])
-        if float(np.max(FN @ p_obj - FD)) <= tolerance:
-            locs.append(end)
+        ex, ey = rhx + sgn * l * ct, rhy + sgn * l * sn
+        dx, dy = ex - ox, ey - oy
+        px, py = co * dx + so * dy, -so * dx + co * dy
+        if max(nx * px + ny * py - dd for (nx, ny), dd in zip(FNl, FDl, strict=True)) \
+                <= tolerance:
+            locs.append((sgn * l, ex, ey))
     hand = ContactInfo("hand", normal=n_h.copy(), force=forces["hand"].copy())
     if locs:
-        arr = np.array(locs)
-        order = np.argsort(arr @ t_h)
-        arr = arr[order]
-        if len(arr) >= 2 and np.linalg.norm(arr[-1] - arr[0]) > 2 * tolerance:
-            hand.geometry, hand.points = "flush", arr[[0, -1]]
+        locs.sort()
+        a, b = locs[0], locs[-1]
+        if len(locs) >= 2 and math.hypot(b[1] - a[1], b[2] - a[2]) > 2 * tolerance:
+            hand.geometry, hand.points = "flush", np.array([a[1:], b[1:]])
+            cx, cy = 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
         else:
-            hand.geometry, hand.points = "point", arr.mean(axis=0, keepdims=True)
+            cx = sum(p[1] for p in locs) / len(locs)
+            cy = sum(p[2] for p in locs) / len(locs)
+            hand.geometry, hand.points = "point", np.array([[cx, cy]])
         hand.object_vertices = verts
-        c = hand.points.mean(axis=0)
-        rel = _point_velocity(hpose, hvel, c) - _point_velocity(opose, ovel, c)
-        hand.slip_velocity = float(rel @ t_h)
+        hvx = float(hvel[0]) - float(hvel[2]) * (cy - rhy)
+        hvy = float(hvel[1]) + float(hvel[2]) * (cx - rhx)
+        ovx, ovy = obj_vel(cx, cy)
+        hand.slip_velocity = (hvx - ovx) * ct + (hvy - ovy) * sn
     contacts["hand"] = hand
 
-    # ground and walls: object vertices
+    # ground and walls: object vertices; (name, normal, signed distance, axis along surface)
     h = scene.ground_height
-    env_specs = [("ground", np.array([0.0, 1.0]), lambda v: v[1] - h, 0)]
+    specs: list[tuple[str, tuple[float, float], int]] = [("ground", (0.0, 1.0), 0)]
+    dists = {"ground": [vy - h for _vx, vy in Vl]}
     if "wall_left" in scene.walls:
         xl = scene.walls["wall_left"]
-        env_specs.append(("wall_left", np.array([1.0, 0.0]), lambda v, xl=xl: v[0] - xl, 1))
+        specs.append(("wall_left", (1.0, 0.0), 1))
+        dists["wall_left"] = [vx - xl for vx, _vy in Vl]
     if "wall_right" in scene.walls:
         xr = scene.walls["wall_right"]
-        env_specs.append(("wall_right", np.array([-1.0, 0.0]), lambda v, xr=xr: xr - v[0], 1))
-    for name, normal, dist, axis in env_specs:
-        ci = ContactInfo(name, normal=normal, force=forces[name].copy())
-        idx = [i for i, v in enumerate(V) if dist(v) <= tolerance]
+        specs.append(("wall_right", (-1.0, 0.0), 1))
+        dists["wall_right"] = [xr - vx for vx, _vy in Vl]
+    for name, normal, axis in specs:
+        ci = ContactInfo(name, normal=np.array(normal), force=forces[name].copy())
+        idx = [i for i, dv in enumerate(dists[name]) if dv <= tolerance]
         if idx:
-            pts = V[idx]
-            order = np.argsort(pts[:, 1 - axis])  # along the surface: x for ground, y for walls
-            idx = [idx[k] for k in order]
-            pts = pts[order]
+            idx.sort(key=lambda i: Vl[i][1 - axis])  # along the surface: x ground, y walls
             ci.object_vertices = idx
             if len(idx) >= 2:
-                ci.geometry, ci.points = "flush", pts[[0, -1]]
+                p0, p1 = Vl[idx[0]], Vl[idx[-1]]
+                ci.geometry, ci.points = "flush", np.array([p0, p1])
+                cx, cy = 0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1])
             else:
-                ci.geometry, ci.points = "point", pts
-            c = ci.points.mean(axis=0)
-            ci.slip_velocity = float(_point_velocity(opose, ovel, c)[axis])
+                cx, cy = Vl[idx[0]]
+                ci.geometry, ci.points = "point", np.array([[cx, cy]])
+            ci.slip_velocity = obj_vel(cx, cy)[axis]
         contacts[name] = ci
     for name in CONTACT_NAMES:
         ci = contacts.setdefault(name, ContactInfo(name))
-        tangent = np.array([ci.normal[1], -ci.normal[0]])
-        ci.f_normal = float(ci.force @ ci.normal)
-        ci.f_tangent = float(ci.force @ tangent)
+        nx, ny = float(ci.normal[0]), float(ci.normal[1])
+        fx, fy = float(ci.force[0]), float(ci.force[1])
+        ci.f_normal = fx * nx + fy * ny
+        ci.f_tangent = fx * ny - fy * nx  # tangent = normal rotated by −90°: (n_y, −n_x)
         if ci.geometry != "none":
             if abs(ci.slip_velocity) < slip_speed:
                 ci.mode = "stick"
@@ -257,16 +270,16 @@ def observe(scene: Scene, t: float, tolerance: float, slip_speed: float) -> Orac
                 ci.mode = "slide_positive" if ci.slip_velocity > 0 else "slide_negative"
 
     g = contacts["ground"]
-    ground_x = float(g.points[:, 0].mean()) if g.geometry != "none" else \
-        float(V[np.argmin(V[:, 1]), 0])
-    c, s = np.cos(opose[2]), np.sin(opose[2])
-    com = opose[:2] + np.array([c * scene.com[0] - s * scene.com[1],
-                                s * scene.com[0] + c * scene.com[1]])
+    if g.geometry != "none":
+        ground_x = float(g.points[:, 0].mean())
+    else:
+        ground_x = min(Vl, key=lambda v: v[1])[0]
+    com = np.array([comx, comy])
     return OracleSample(
         t=t,
         hand_pose=np.array([hpose[0], hpose[1], _wrap(hpose[2])]),
         object_pose=np.array([opose[0], opose[1], _wrap(opose[2])]),
-        s_hand=float(t_h @ (r_h - opose[:2])),
+        s_hand=(rhx - ox) * ct + (rhy - oy) * sn,
         ground_x=ground_x, vertices=V, wrench=wrench, hand_env_wrench=env_on_hand,
         contacts=contacts, com=com, net_torque=net_torque,
     )
