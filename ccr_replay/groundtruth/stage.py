@@ -49,7 +49,11 @@ class GroundTruthParams:
             f = 620 px, 0.55 m); 1.5 mm is 15× that and still catches a corner off by 2 px.
         max_pnp_tilt: reject a PnP pose whose tag normal is further than this from z_P [rad].
         hand_max_gap: longest hand-pose interval interpolated over [s].
-        hand_velocity_dt: half-window of the local linear fit giving the hand velocity [s].
+        hand_velocity: "kalman" (default): the hand pose at the frame times through the same
+            smoother as the object, so both velocities lag alike — on the wall_a fixture this
+            lifts the hand stick/slip agreement with the oracle from 80 % to the table in
+            docs/groundtruth.md; "local-fit": least-squares slope of the 200 Hz hand poses.
+        hand_velocity_dt: half-window of the local linear fit ("local-fit") [s].
             The hand pose is logged at 200 Hz with ~0.1 mm noise: a central difference over
             ±20 ms is ±3.5 mm/s of noise, a least-squares slope over ±0.1 s (40 samples)
             ~0.3 mm/s — below the 2 mm/s slip threshold — while still following the ~0.2 s
@@ -65,6 +69,7 @@ class GroundTruthParams:
     max_pnp_tilt: float = 0.35
     hand_max_gap: float = 0.05
     hand_velocity_dt: float = 0.1
+    hand_velocity: Literal["kalman", "local-fit"] = "kalman"
 
 
 @dataclass(frozen=True)
@@ -286,7 +291,12 @@ class GroundTruthStage:
         def at(q: np.ndarray) -> np.ndarray:
             return interpolate_poses(ht, hp, q, gap)
         pose = at(t)
-        vel = _local_slopes(ht, hp, t, self.params.hand_velocity_dt)
+        if self.params.hand_velocity == "kalman":
+            # the same filter as the object's: equal lag, so that co-moving hand and object
+            # (sticking) give no spurious relative velocity at the starts and stops of motions
+            vel = smooth_poses(t, pose, self.params.smoother).velocity
+        else:
+            vel = _local_slopes(ht, hp, t, self.params.hand_velocity_dt)
         return pose, vel
 
 
