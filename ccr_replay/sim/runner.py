@@ -415,13 +415,13 @@ def simulate(sc: Scenario, out: str | Path, fmt: str = "mcap", *,
         tmp_out.rename(out)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
+        if sim.camera is not None:
+            sim.camera.close()
     result = SimResult(path=out, fmt=fmt, duration=min(sim.t, t_end), commands=commands,
                        trace=rec.trace(sim.weight), messages=n_msgs,
                        wall_time=time.perf_counter() - wall0,
                        qp_failures=sim.controller.failures,
                        qp_relaxed=sim.controller.relaxed, failure=failure)
-    if sim.camera is not None:
-        sim.camera.close()
     if failure is not None:
         failure.result = result  # type: ignore[attr-defined]
         raise failure
