@@ -26,7 +26,13 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from ccr_replay.friction import FrictionEstimator, FrictionParams, WrenchSample
-from ccr_replay.model.hull import OnlineHullEstimator, exact_hull, polygon_area
+from ccr_replay.model.hull import (
+    BoundaryFilter,
+    HullParams,
+    OnlineHullEstimator,
+    exact_hull,
+    polygon_area,
+)
 
 
 def _stream(n: int, seed: int = 0) -> np.ndarray:
@@ -46,6 +52,15 @@ def _best(fn, repeat: int = 5) -> float:
         t0 = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _best_cpu(fn, repeat: int = 5) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
     return best
 
 
@@ -86,8 +101,7 @@ def main() -> None:
     t_batch = _best(lambda: OnlineHullEstimator().add_many(mirrored), 3) / len(mirrored)
     t_build = _best(est.build, 20)
     poly = est.build()
-    state_bytes = sum(a.nbytes for a in (est.filter.values, est.filter._max, est.filter._min,
-                                         est.filter._mean))
+    state_bytes = est.filter.state_nbytes
 
     # --- exact hull on the same stream ----------------------------------------------------
     t_exact_end = _best(lambda: ConvexHull(mirrored), 20)
@@ -126,6 +140,47 @@ def main() -> None:
           f"{(2 * t_batch + t_build / 100) / (t_exact_stream / n):.2f} batched (as the stage)")
     print(f"friction stage:             {t_stage * 1e6:8.1f} µs/wrench sample "
           f"({1.0 / 200.0 / t_stage:.0f}× faster than a 200 Hz stream)")
+
+    # --- add_many chunk size: friction batches and vision-like frames --------------------------
+    # friction: the stage feeds 200 points (100 samples + mirrored) per rebuild; vision: ~470
+    # boundary points of an object outline per frame, 16 directions, α = 0.9 (HullParams.vision)
+    rng = np.random.default_rng(7)
+    frames = []
+    for _ in range(30):
+        tri = _polygon(rng, 3) * 80.0
+        edge = rng.integers(0, 3, 470)
+        u = rng.random((470, 1))
+        frames.append(tri[edge] + u * (np.roll(tri, -1, axis=0)[edge] - tri[edge])
+                      + rng.normal(0, 1.5, (470, 2)))
+    print("add_many chunk (result identical for every chunk; CPU time, best of 3):")
+    print(f"  {'chunk':>6} {'friction µs/point':>18} {'vision ms/frame':>16}")
+    base = None
+    rows: dict[int, tuple[float, float]] = {}
+    for chunk in (32, 48, 64, 96, 128, 256, 512):
+        def fr(c=chunk):
+            h = OnlineHullEstimator()
+            for k in range(0, len(mirrored), 200):
+                h.add_many(mirrored[k : k + 200], chunk=c)
+
+        def vi(c=chunk):
+            for f in frames:
+                OnlineHullEstimator(HullParams.vision()).add_many(f, chunk=c)
+
+        t_fr = _best_cpu(fr, 3) / len(mirrored)
+        t_vi = _best_cpu(vi, 3) / len(frames)
+        rows[chunk] = (t_fr, t_vi)
+        if chunk == 512:
+            base = (t_fr, t_vi)
+        print(f"  {chunk:>6} {t_fr * 1e6:18.2f} {t_vi * 1e3:16.3f}"
+              + ("   (default)" if chunk == BoundaryFilter.DEFAULT_CHUNK else ""))
+    d_fr, d_vi = rows[BoundaryFilter.DEFAULT_CHUNK]
+    print(f"  default / chunk 512 (the old default): friction {d_fr / base[0]:.2f}, "
+          f"vision {d_vi / base[1]:.2f}")
+    vis = [OnlineHullEstimator(HullParams.vision()) for _ in frames]
+    for h, f in zip(vis, frames, strict=True):
+        h.add_many(f)
+    t_vb = _best_cpu(lambda: [h.build() for h in vis], 5) / len(vis)
+    print(f"App. A rebuild, vision settings (16 directions): {t_vb * 1e3:.3f} ms/frame")
 
     # --- App. A reproduction summary ---------------------------------------------------------
     for outliers in (0.0, 0.01):

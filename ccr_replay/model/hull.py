@@ -27,6 +27,7 @@ friction defaults are the `HullParams()` defaults, the vision heuristic's refere
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,9 +99,19 @@ class HullParams:
 class BoundaryFilter:
     """The increase-only filter of eq. (A.3) applied to k scalar channels at once.
 
-    `update(q)` takes one value per channel; `values` are the boundaries b. State: b, running
-    max/min/mean and the sample count (constant memory).
+    `update(q)` takes one value per channel, `update_many(q)` a (n, k) block in order; `values`
+    are the boundaries b. State: b, the running max/min, the running sum (needed only during the
+    warm-up) and the sample count — constant memory.
+
+    Both paths evaluate the same float operations in the same order per sample (the warm-up
+    mean is the sequential running sum divided by n, as `sum(seen) / n`), so they give
+    bit-identical boundaries.
     """
+
+    #: default `update_many` chunk: measured fastest for both the friction (64 directions,
+    #: α = 0.05, 200-point batches) and the vision (16 directions, α = 0.9, ~470 points per
+    #: frame) streams; see `benchmarks/bench_friction.py`.
+    DEFAULT_CHUNK = 64
 
     def __init__(self, n_channels: int, alpha: float, step_ratio: int, warmup_samples: int):
         self.alpha = float(alpha)
@@ -109,21 +120,22 @@ class BoundaryFilter:
         self.values = np.zeros(n_channels)
         self._max = np.full(n_channels, -np.inf)
         self._min = np.full(n_channels, np.inf)
-        self._mean = np.zeros(n_channels)
+        self._sum = np.zeros(n_channels)
         self.n_samples = 0
 
     def update(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """Feed one sample (one value per channel); returns the updated boundaries (a view)."""
+        q = np.asarray(q, dtype=float)
         n = self.n_samples + 1
         self.n_samples = n
         np.maximum(self._max, q, out=self._max)
         np.minimum(self._min, q, out=self._min)
-        # running mean, as mean_n = mean_{n-1}·(n−1)/n + q/n
-        self._mean *= (n - 1) / n
-        self._mean += q * (1.0 / n)
         b = self.values
         if n <= self.warmup_samples:
-            np.minimum(self._mean, 0.0, out=b)
+            # reset to min(0, running mean), the mean as (sequential sum)/n
+            self._sum += q
+            np.divide(self._sum, n, out=b)
+            np.minimum(b, 0.0, out=b)
         # if q > b: b += min(α (q − b), Δ_max); else unchanged. Δ_max ≥ 0, so clamping the
         # increment at 0 first gives exactly that without a branch.
         step = q - b
@@ -135,39 +147,67 @@ class BoundaryFilter:
         b += step
         return b
 
-    def update_many(self, q: NDArray[np.float64], chunk: int = 512) -> NDArray[np.float64]:
-        """Feed (n, k) samples in order; same boundaries as n calls to `update`.
+    def _warmup_block(self, block: NDArray[np.float64]) -> None:
+        """Feed k ≤ (warm-up samples left) samples in one vectorised pass.
 
-        After the warm-up the boundaries only increase, so a sample at or below the boundary
-        at the start of a chunk cannot move it later in that chunk: only the few samples above
-        it are stepped through one by one, with the running max/min taken by cumulative
-        reductions. Same arithmetic per step as `update` (the running mean, used only in the
-        warm-up, may differ in the last bit).
+        During the warm-up b is reset before every update, so only the last sample's update
+        matters: b = min(0, mean_n) stepped once towards that sample with Δ_max of all n samples.
+        The running sum is accumulated sequentially (cumulative sum), as `update` does.
         """
+        n = self.n_samples + len(block)
+        self.n_samples = n
+        np.maximum(self._max, block.max(axis=0), out=self._max)
+        np.minimum(self._min, block.min(axis=0), out=self._min)
+        self._sum = np.cumsum(np.vstack([self._sum, block]), axis=0)[-1]
+        b = self.values
+        np.divide(self._sum, n, out=b)
+        np.minimum(b, 0.0, out=b)
+        step = block[-1] - b
+        np.maximum(step, 0.0, out=step)
+        step *= self.alpha
+        step_max = self._max - self._min
+        step_max *= 1.0 / min(n, self.step_ratio)
+        np.minimum(step, step_max, out=step)
+        b += step
+
+    def update_many(self, q: ArrayLike, chunk: int | None = None) -> NDArray[np.float64]:
+        """Feed (n, k) samples in order; bit-identical boundaries to n calls to `update`.
+
+        The warm-up samples are one vectorised pass (`_warmup_block`). After the warm-up the
+        boundaries only increase, so a sample at or below the boundary at the start of a chunk
+        of `chunk` samples (default `DEFAULT_CHUNK`) cannot move it later in that chunk: only
+        the samples above it are stepped through, in time order per channel, with the running
+        max/min taken by cumulative reductions. Smaller chunks find fewer such candidates (the
+        boundaries are fresher) at a higher fixed cost per chunk; the result does not depend on
+        the chunk size.
+        """
+        chunk = self.DEFAULT_CHUNK if chunk is None else int(chunk)
+        if chunk < 1:
+            raise HullError(f"update_many: 'chunk' must be >= 1, got {chunk}")
         q = np.asarray(q, dtype=float).reshape(-1, len(self.values))
         start = 0
-        while start < len(q) and self.n_samples < self.warmup_samples:
-            self.update(q[start].copy())
-            start += 1
+        left = self.warmup_samples - self.n_samples
+        if left > 0 and len(q):
+            start = min(left, len(q))
+            self._warmup_block(q[:start])
         b = self.values
         alpha, ratio = self.alpha, self.step_ratio
         for c0 in range(start, len(q), chunk):
             block = q[c0 : c0 + chunk]
             n0 = self.n_samples
-            cmax = np.maximum.accumulate(np.vstack([self._max, block]), axis=0)[1:]
-            cmin = np.minimum.accumulate(np.vstack([self._min, block]), axis=0)[1:]
-            counts = n0 + 1 + np.arange(len(block))
-            inv = 1.0 / np.minimum(counts, ratio)
-            rows, cols = np.nonzero(block > b[None, :])
-            if len(rows):
-                order = np.lexsort((rows, cols))  # per direction, in time order
-                rows, cols = rows[order], cols[order]
+            mask = block > b[None, :]
+            if mask.any():
+                cmax = np.maximum.accumulate(np.vstack([self._max, block]), axis=0)[1:]
+                cmin = np.minimum.accumulate(np.vstack([self._min, block]), axis=0)[1:]
+                counts = n0 + 1 + np.arange(len(block))
+                inv = 1.0 / np.minimum(counts, ratio)
+                cols, rows = np.nonzero(mask.T)  # per channel, in time order
                 qv = block[rows, cols]
                 smax = (cmax[rows, cols] - cmin[rows, cols]) * inv[rows]
                 counts_j = np.bincount(cols, minlength=len(b))
                 n_rounds = int(counts_j.max())
                 if len(rows) > 8 * n_rounds:
-                    # dense: step all directions at once, the r-th candidate of each per round
+                    # dense: step all channels at once, the r-th candidate of each per round
                     # (padding q = −inf, Δ_max = 0 leaves b unchanged)
                     first = np.concatenate([[0], np.cumsum(counts_j)[:-1]])
                     rank = np.arange(len(rows)) - first[cols]
@@ -189,13 +229,14 @@ class BoundaryFilter:
                                            strict=True):
                         bj = bl[j]
                         if r_q > bj:
-                            bl[j] = bj + min(alpha * (r_q - bj), r_s)
+                            bl[j] = bj + min((r_q - bj) * alpha, r_s)
                     b[:] = bl
-            self._max = cmax[-1].copy()
-            self._min = cmin[-1].copy()
-            n1 = n0 + len(block)
-            self._mean = (self._mean * n0 + block.sum(axis=0)) / n1
-            self.n_samples = n1
+                self._max = cmax[-1].copy()
+                self._min = cmin[-1].copy()
+            else:
+                np.maximum(self._max, block.max(axis=0), out=self._max)
+                np.minimum(self._min, block.min(axis=0), out=self._min)
+            self.n_samples = n0 + len(block)
         return b
 
     @property
@@ -203,9 +244,15 @@ class BoundaryFilter:
         """Largest value seen per channel (−inf before any sample)."""
         return self._max.copy()
 
+    @property
+    def state_nbytes(self) -> int:
+        """Bytes of filter state (constant: independent of the number of samples)."""
+        return sum(a.nbytes for a in (self.values, self._max, self._min, self._sum))
+
 
 class ScalarBoundaryFilter:
-    """`BoundaryFilter` for one channel, in plain floats (the hand cone's θ filter)."""
+    """`BoundaryFilter` for one channel, in plain floats (the hand cone's θ filter); the same
+    float operations per sample, so the same values as a one-channel `BoundaryFilter`."""
 
     def __init__(self, alpha: float, step_ratio: int, warmup_samples: int):
         self.alpha = float(alpha)
@@ -214,21 +261,23 @@ class ScalarBoundaryFilter:
         self.value = 0.0
         self._max = -math.inf
         self._min = math.inf
-        self._mean = 0.0
+        self._sum = 0.0
         self.n_samples = 0
 
     def update(self, q: float) -> float:
         """Feed one value; returns the updated boundary."""
         n = self.n_samples + 1
         self.n_samples = n
-        self._max = max(self._max, q)
-        self._min = min(self._min, q)
-        self._mean = self._mean * ((n - 1) / n) + q * (1.0 / n)
+        if q > self._max:
+            self._max = q
+        if q < self._min:
+            self._min = q
         if n <= self.warmup_samples:
-            self.value = min(self._mean, 0.0)
+            self._sum += q
+            self.value = min(self._sum / n, 0.0)
         if q > self.value:
             step_max = (self._max - self._min) * (1.0 / min(n, self.step_ratio))
-            self.value += min(self.alpha * (q - self.value), step_max)
+            self.value += min((q - self.value) * self.alpha, step_max)
         return self.value
 
 
@@ -279,6 +328,124 @@ def _wrap_2pi(a: NDArray[np.float64] | float) -> NDArray[np.float64]:
     return np.mod(a, _TWO_PI)
 
 
+def _hpi(
+    th_in: list[float], b_in: list[float], rel_tol: float, keep_touching: bool
+) -> tuple[list[float], list[float], list[float], list[float], list[tuple[float, float]]] | None:
+    """The half-plane walk on plain floats (angles already wrapped to [0, 2π)).
+
+    Returns (angles, offsets, normal x, normal y, vertices) of the kept rows, vertex k where
+    row k−1 meets row k; None when empty, unbounded or degenerate. For the 16–64 lines of
+    App. A plain floats are several times faster than numpy calls on tiny arrays.
+    """
+    k = len(th_in)
+    if k < 3:
+        return None
+    order = sorted(range(k), key=lambda i: (th_in[i], b_in[i]))  # by angle, tighter first
+    th: list[float] = []
+    b: list[float] = []
+    for i in order:
+        # parallel duplicates: keep the first (smallest b) of each run of equal angles
+        if th and abs(th_in[i] - th[-1]) <= 1e-12:
+            continue
+        th.append(th_in[i])
+        b.append(b_in[i])
+    if len(th) > 1 and abs(th[-1] - th[0] - _TWO_PI) < 1e-12 and not b[-1] < b[0]:
+        th.pop()
+        b.pop()
+    nx = [math.cos(a) for a in th]
+    ny = [math.sin(a) for a in th]
+    scale = max(1.0, max(abs(v) for v in b))
+    tol = rel_tol * scale
+    # p violates (or, unless keep_touching, lies on) line i: the previous boundary is redundant
+    margin = tol if keep_touching else -tol
+
+    def meet(i: int, j: int) -> tuple[float, float] | None:
+        det = nx[i] * ny[j] - ny[i] * nx[j]
+        if abs(det) < 1e-14:
+            return None
+        return ((b[i] * ny[j] - b[j] * ny[i]) / det, (nx[i] * b[j] - nx[j] * b[i]) / det)
+
+    dq: deque[int] = deque()
+    pts: deque[tuple[float, float]] = deque()  # pts[k] = meet(dq[k], dq[k+1])
+    for i in range(len(th)):
+        ni, mi, bi = nx[i], ny[i], b[i] + margin
+        while len(dq) >= 2 and ni * pts[-1][0] + mi * pts[-1][1] > bi:
+            dq.pop()
+            pts.pop()
+        while len(dq) >= 2 and ni * pts[0][0] + mi * pts[0][1] > bi:
+            dq.popleft()
+            pts.popleft()
+        if dq:
+            if th[i] - th[dq[-1]] >= math.pi - 1e-12:
+                return None  # unbounded between these two normals
+            p = meet(dq[-1], i)
+            if p is None:
+                return None
+            pts.append(p)
+        dq.append(i)
+    while len(dq) >= 3 and nx[dq[0]] * pts[-1][0] + ny[dq[0]] * pts[-1][1] > b[dq[0]] + margin:
+        dq.pop()
+        pts.pop()
+    while len(dq) >= 3 and nx[dq[-1]] * pts[0][0] + ny[dq[-1]] * pts[0][1] > b[dq[-1]] + margin:
+        dq.popleft()
+        pts.popleft()
+    if len(dq) < 3:
+        return None
+    if th[dq[0]] + _TWO_PI - th[dq[-1]] >= math.pi - 1e-12:
+        return None
+    last = meet(dq[-1], dq[0])
+    if last is None:
+        return None
+    verts = [last, *pts]
+    # the walk closes on garbage when the intersection is empty. Linear-time check: the closed
+    # chain of kept rows (normals sorted, every gap < π, so they turn once around) is a convex
+    # polygon iff no edge has negative length; then each dropped line need only be tested at
+    # its support vertex, the vertex between the kept rows its normal lies between.
+    lim = 1e3 * tol
+    nk = len(dq)
+    for k in range(nk):
+        r = dq[k]
+        ax, ay = verts[k]
+        bx, by = verts[(k + 1) % nk]
+        if nx[r] * (by - ay) - ny[r] * (bx - ax) < -lim:  # t̂ = (−n_y, n_x)
+            return None
+    p = 0
+    for i in range(len(th)):
+        while p < nk and dq[p] < i:
+            p += 1
+        if p < nk and dq[p] == i:
+            continue
+        vx, vy = verts[p % nk]
+        if nx[i] * vx + ny[i] * vy > b[i] + lim:
+            return None
+    if _area(verts) <= tol * tol:
+        return None
+    return ([th[i] for i in dq], [b[i] for i in dq], [nx[i] for i in dq], [ny[i] for i in dq],
+            verts)
+
+
+def _area(verts: list[tuple[float, float]]) -> float:
+    """Shoelace area of a polygon given as a list of (x, y) floats."""
+    s = 0.0
+    px, py = verts[-1]
+    for x, y in verts:
+        s += px * y - x * py
+        px, py = x, y
+    return 0.5 * s
+
+
+def _estimate(
+    walk: tuple[list[float], list[float], list[float], list[float], list[tuple[float, float]]],
+) -> HullEstimate:
+    th, b, nx, ny, verts = walk
+    return HullEstimate(
+        normals=np.array([nx, ny]).T.copy(),
+        offsets=np.array(b),
+        angles=np.array(th),
+        vertices=np.array(verts, dtype=float).reshape(-1, 2),
+    )
+
+
 def halfplane_intersection(
     angles: ArrayLike, offsets: ArrayLike, rel_tol: float = 1e-9, keep_touching: bool = False
 ) -> HullEstimate | None:
@@ -292,82 +459,14 @@ def halfplane_intersection(
     star step relies on. Returns None when the intersection is empty, unbounded (a gap of π or
     more between consecutive kept normals) or degenerate (zero area).
     """
-    th = _wrap_2pi(np.asarray(angles, dtype=float))
+    th = np.asarray(angles, dtype=float)
     b = np.asarray(offsets, dtype=float)
     if th.shape != b.shape or th.ndim != 1:
         raise HullError("halfplane_intersection: angles and offsets must be 1-D and equal length")
     if len(th) < 3 or not (np.all(np.isfinite(th)) and np.all(np.isfinite(b))):
         return None
-    order = np.lexsort((b, th))  # by angle, then tighter offset first
-    th = th[order]
-    b = b[order]
-    # parallel duplicates: keep the first (smallest b) of each run of equal angles
-    keep = np.ones(len(th), dtype=bool)
-    keep[1:] = np.abs(np.diff(th)) > 1e-12
-    if abs(th[-1] - th[0] - _TWO_PI) < 1e-12 and len(th) > 1:
-        keep[-1] = keep[-1] and b[-1] < b[0]
-    th = th[keep]
-    b = b[keep]
-    normals = np.column_stack([np.cos(th), np.sin(th)])
-    scale = max(1.0, float(np.max(np.abs(b))))
-    tol = rel_tol * scale
-    # the walk runs on plain floats: for the 16–64 lines of App. A this is several times
-    # faster than per-line numpy calls
-    nx = normals[:, 0].tolist()
-    ny = normals[:, 1].tolist()
-    bl = b.tolist()
-    tl = th.tolist()
-
-    def meet(i: int, j: int):
-        det = nx[i] * ny[j] - ny[i] * nx[j]
-        if abs(det) < 1e-14:
-            return None
-        return ((bl[i] * ny[j] - bl[j] * ny[i]) / det, (nx[i] * bl[j] - nx[j] * bl[i]) / det)
-
-    # p violates (or, unless keep_touching, lies on) line i: the previous boundary is redundant
-    margin = tol if keep_touching else -tol
-
-    def outside(i: int, p) -> bool:
-        return nx[i] * p[0] + ny[i] * p[1] > bl[i] + margin
-
-    dq: list[int] = []
-    pts: list[tuple[float, float]] = []  # pts[k] = meet(dq[k], dq[k+1])
-    for i in range(len(tl)):
-        while len(dq) >= 2 and outside(i, pts[-1]):
-            dq.pop()
-            pts.pop()
-        while len(dq) >= 2 and outside(i, pts[0]):
-            dq.pop(0)
-            pts.pop(0)
-        if dq:
-            if tl[i] - tl[dq[-1]] >= math.pi - 1e-12:
-                return None  # unbounded between these two normals
-            p = meet(dq[-1], i)
-            if p is None:
-                return None
-            pts.append(p)
-        dq.append(i)
-    while len(dq) >= 3 and outside(dq[0], pts[-1]):
-        dq.pop()
-        pts.pop()
-    while len(dq) >= 3 and outside(dq[-1], pts[0]):
-        dq.pop(0)
-        pts.pop(0)
-    if len(dq) < 3:
-        return None
-    if tl[dq[0]] + _TWO_PI - tl[dq[-1]] >= math.pi - 1e-12:
-        return None
-    last = meet(dq[-1], dq[0])
-    if last is None:
-        return None
-    # vertex k is where row k−1 meets row k
-    verts = np.array([last, *pts], dtype=float)
-    if not np.all(normals @ verts.T <= b[:, None] + 1e3 * tol):
-        return None  # the walk closed on an empty intersection
-    if polygon_area(verts) <= tol * tol:
-        return None
-    idx = np.asarray(dq)
-    return HullEstimate(normals=normals[idx], offsets=b[idx], angles=th[idx], vertices=verts)
+    walk = _hpi(_wrap_2pi(th).tolist(), b.tolist(), rel_tol, keep_touching)
+    return None if walk is None else _estimate(walk)
 
 
 def polygon_halfplanes(vertices: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -432,24 +531,6 @@ def exact_hull(points: ArrayLike) -> np.ndarray:
     return p[hull.vertices]  # Qhull lists 2-D hull vertices counter-clockwise
 
 
-def _curvature(poly: HullEstimate) -> NDArray[np.float64]:
-    """γ_k = 2π·(l_k/P)/(θ_{k+1} − θ_{k−1}) − 1 per edge k (row k runs from vertex k to k+1)."""
-    v = poly.vertices
-    lengths = np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1)
-    perim = float(lengths.sum())
-    th = poly.angles
-    span = _wrap_2pi(np.roll(th, -1) - np.roll(th, 1))
-    span = np.where(span <= 0.0, _TWO_PI, span)  # k = 3 edge case: θ_{k+1} ≡ θ_{k−1} mod 2π
-    return _TWO_PI * (lengths / perim) / span - 1.0
-
-
-def _select_edges(gamma: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:
-    """Indices of strict cyclic local maxima of γ above the threshold."""
-    prev = np.roll(gamma, 1)
-    nxt = np.roll(gamma, -1)
-    return np.flatnonzero((gamma > prev) & (gamma > nxt) & (gamma > threshold))
-
-
 class OnlineHullEstimator:
     """The App. A hull estimator: `add(point)` per sample, `build()` when a polygon is wanted."""
 
@@ -458,7 +539,9 @@ class OnlineHullEstimator:
         self.params.validate()
         m = self.params.n_directions
         self.angles = _TWO_PI * np.arange(m) / m
-        self.directions = np.column_stack([np.cos(self.angles), np.sin(self.angles)])
+        self._cos = np.cos(self.angles)
+        self._sin = np.sin(self.angles)
+        self.directions = np.column_stack([self._cos, self._sin])
         self.filter = BoundaryFilter(
             m, self.params.alpha, self.params.step_ratio, self.params.warmup_samples
         )
@@ -475,13 +558,17 @@ class OnlineHullEstimator:
 
     def add(self, point: ArrayLike) -> None:
         """Feed one point (x, y)."""
-        p = np.asarray(point, dtype=float)
-        self.filter.update(self.directions @ p)
+        x, y = np.asarray(point, dtype=float).reshape(2)
+        self.filter.update(self._cos * x + self._sin * y)
 
-    def add_many(self, points: ArrayLike) -> None:
-        """Feed (n, 2) points in order (same boundaries as n calls to `add`, much faster)."""
-        q = np.asarray(points, dtype=float).reshape(-1, 2) @ self.directions.T
-        self.filter.update_many(q)
+    def add_many(self, points: ArrayLike, chunk: int | None = None) -> None:
+        """Feed (n, 2) points in order: bit-identical boundaries to n calls to `add`, much
+        faster. q = n̂_j·p is the same element-wise x·cos θ_j + y·sin θ_j in both (no matrix
+        product, whose summation order may differ); `chunk`: see `BoundaryFilter.update_many`
+        (it changes the speed, not the result)."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        q = p[:, :1] * self._cos + p[:, 1:] * self._sin
+        self.filter.update_many(q, chunk=chunk)
 
     def build(self, floor: float | None = None) -> HullEstimate | None:
         """The current estimate (None while no bounded polygon with three edges exists).
@@ -499,29 +586,90 @@ class OnlineHullEstimator:
         return build_from_offsets(self.angles, b, self.params.curvature_threshold)
 
 
+def _curvature_floats(th: list[float], verts: list[tuple[float, float]]) -> list[float]:
+    """γ_k = 2π·(l_k/P)/(θ_{k+1} − θ_{k−1}) − 1 per edge k (row k runs from vertex k to k+1)."""
+    k = len(th)
+    lengths = [
+        math.hypot(verts[(i + 1) % k][0] - verts[i][0], verts[(i + 1) % k][1] - verts[i][1])
+        for i in range(k)
+    ]
+    perim = sum(lengths)
+    out = []
+    for i in range(k):
+        span = (th[(i + 1) % k] - th[i - 1]) % _TWO_PI
+        if span <= 0.0:
+            span = _TWO_PI  # k = 3 edge case: θ_{k+1} ≡ θ_{k−1} mod 2π
+        out.append(_TWO_PI * (lengths[i] / perim) / span - 1.0)
+    return out
+
+
+def _curvature(poly: HullEstimate) -> NDArray[np.float64]:
+    """γ_k per edge of `poly` (see `_curvature_floats`)."""
+    return np.array(_curvature_floats(poly.angles.tolist(), [tuple(v) for v in
+                                                             poly.vertices.tolist()]))
+
+
+def _select_floats(gamma: list[float], threshold: float) -> list[int]:
+    """Indices of strict cyclic local maxima of γ above the threshold."""
+    k = len(gamma)
+    return [i for i in range(k)
+            if gamma[i] > gamma[i - 1] and gamma[i] > gamma[(i + 1) % k] and gamma[i] > threshold]
+
+
+def _select_edges(gamma: NDArray[np.float64], threshold: float) -> NDArray[np.int64]:
+    """Indices of strict cyclic local maxima of γ above the threshold."""
+    return np.array(_select_floats(np.asarray(gamma, dtype=float).tolist(), threshold),
+                    dtype=np.int64)
+
+
 def build_from_offsets(
     angles: NDArray[np.float64], offsets: NDArray[np.float64], curvature_threshold: float = 0.0
 ) -> HullStages:
-    """The App. A polygon steps on given supporting lines (cos θ_j, sin θ_j)·p ≤ b_j."""
+    """The App. A polygon steps on given supporting lines (cos θ_j, sin θ_j)·p ≤ b_j.
+
+    Runs on plain floats (the polygons have at most m edges); only the returned stages are
+    numpy arrays.
+    """
     empty = np.zeros(0, dtype=np.int64)
-    internal = halfplane_intersection(angles, offsets, keep_touching=True)
+    th_all = np.asarray(angles, dtype=float)
+    b_all = np.asarray(offsets, dtype=float)
+    if not (np.all(np.isfinite(th_all)) and np.all(np.isfinite(b_all))):
+        return HullStages(angles, offsets, None, None, np.zeros(0), empty, None)
+    internal = _hpi(_wrap_2pi(th_all).tolist(), b_all.tolist(), 1e-9, True)
     if internal is None:
         return HullStages(angles, offsets, None, None, np.zeros(0), empty, None)
     star = None
     base = internal
-    if internal.n_edges >= 5:
-        v = internal.vertices
-        chord = np.roll(v, -2, axis=0) - v  # V_i → V_{i+2}
-        length = np.hypot(chord[:, 0], chord[:, 1])
-        ok = length > 1e-9 * max(1.0, float(np.max(np.abs(v))))  # coincident ends: no line
-        ang = _wrap_2pi(np.arctan2(-chord[ok, 0], chord[ok, 1]))
-        off = np.cos(ang) * v[ok, 0] + np.sin(ang) * v[ok, 1]
-        star = halfplane_intersection(ang, off)
+    verts = internal[4]
+    k = len(verts)
+    if k >= 5:
+        scale = 1e-9 * max(1.0, max(max(abs(x), abs(y)) for x, y in verts))
+        c_th: list[float] = []
+        c_b: list[float] = []
+        for i in range(k):
+            vx, vy = verts[i]
+            dx = verts[(i + 2) % k][0] - vx  # chord V_i → V_{i+2}
+            dy = verts[(i + 2) % k][1] - vy
+            if math.hypot(dx, dy) <= scale:
+                continue  # coincident ends: no line
+            a = math.atan2(-dx, dy) % _TWO_PI
+            c_th.append(a)
+            c_b.append(math.cos(a) * vx + math.sin(a) * vy)
+        star = _hpi(c_th, c_b, 1e-9, False)
         if star is not None:
             base = star
-    gamma = _curvature(base)
-    sel = _select_edges(gamma, curvature_threshold)
+    gamma = _curvature_floats(base[0], base[4])
+    sel = _select_floats(gamma, curvature_threshold)
     estimate = None
     if len(sel) >= 3:
-        estimate = halfplane_intersection(base.angles[sel], base.offsets[sel])
-    return HullStages(angles, offsets, internal, star, gamma, sel, estimate)
+        est = _hpi([base[0][i] for i in sel], [base[1][i] for i in sel], 1e-9, False)
+        estimate = None if est is None else _estimate(est)
+    return HullStages(
+        angles,
+        offsets,
+        _estimate(internal),
+        None if star is None else _estimate(star),
+        np.array(gamma),
+        np.array(sel, dtype=np.int64),
+        estimate,
+    )

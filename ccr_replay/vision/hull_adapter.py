@@ -1,7 +1,7 @@
 """The App. A hull estimator (`ccr_replay.model.hull`) with the vision settings (DESIGN §7).
 
 The heuristic's accepted boundary samples are fed in order to the model's estimator through its
-batched feed (`BoundaryFilter.update_many`, as `OnlineHullEstimator.add_many` does), and its
+batched feed (`OnlineHullEstimator.add_many`, bit-identical to feeding them one by one), and its
 `build()` polygon is the outline.
 """
 
@@ -14,7 +14,10 @@ from ccr_replay.vision.params import VisionParams
 
 __all__ = ["fit_hull_px", "hull_params"]
 
-_CHUNK = 96
+#: `add_many` chunk for ~470 points per frame, 16 directions, α = 0.9 (measured on the
+#: triangle_mixed fixture, CPU ms/frame of the feed: 0.95 at 32, 0.90 at 48, 0.93 at 64, 1.01 at
+#: 96, 2.5 at 512); the result does not depend on it.
+_CHUNK = 64
 
 
 def hull_params(params: VisionParams) -> HullParams:
@@ -36,10 +39,6 @@ def fit_hull_px(points: np.ndarray, params: VisionParams) -> np.ndarray | None:
     if len(points) < 3:
         return None
     est = OnlineHullEstimator(hull_params(params))
-    # what `add_many` does, with a smaller re-filtering chunk: ~1000 points per frame, and
-    # after each chunk only the samples above the raised boundaries are stepped through
-    # (measured: 2.6 ms instead of 5.4 ms per frame; the boundaries do not depend on it)
-    q = np.asarray(points, dtype=float).reshape(-1, 2) @ est.directions.T
-    est.filter.update_many(q, chunk=_CHUNK)
+    est.add_many(points, chunk=_CHUNK)
     poly = est.build()
     return None if poly is None else poly.vertices

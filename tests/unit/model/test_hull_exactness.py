@@ -32,12 +32,14 @@ def _reference_filter(values: list[float], alpha: float, ratio: int, warmup: int
     out = []
     b = 0.0
     seen: list[float] = []
+    hi, lo = -math.inf, math.inf
     for q in values:
         seen.append(q)
         n = len(seen)
+        hi, lo = max(hi, q), min(lo, q)  # max(seen), min(seen), without O(n²)
         if n <= warmup:
             b = min(0.0, sum(seen) / n)
-        delta_max = (max(seen) - min(seen)) / min(n, ratio)
+        delta_max = (hi - lo) / min(n, ratio)
         if q > b:
             b = b + min(alpha * (q - b), delta_max)
         out.append(b)
@@ -69,24 +71,59 @@ def test_direction_filters_match_per_sample_reference(params: HullParams) -> Non
         np.testing.assert_allclose(history[:, j], ref, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("chunk", [7, 512])
+@pytest.mark.parametrize("chunk", [1, 7, 64, 512])
 def test_batched_filter_equals_per_sample_reference(chunk: int) -> None:
     # 3000 samples: the warm-up, early chunks with many updates (the "dense" path) and late
     # chunks with few (the "sparse" path) are all exercised
     pts = _stream(4, 3000)
     est = OnlineHullEstimator()
-    q_all = pts @ est.directions.T
-    est.filter.update_many(q_all, chunk=chunk)
+    est.add_many(pts, chunk=chunk)
     assert est.n_samples == 3000
     for j in range(0, 64, 9):
-        ref = _reference_filter(q_all[:, j].tolist(), 0.05, 100, 29)
+        th = 2.0 * math.pi * j / 64
+        q = [math.cos(th) * x + math.sin(th) * y for x, y in pts.tolist()]
+        ref = _reference_filter(q, 0.05, 100, 29)
         assert abs(est.offsets[j] - ref[-1]) <= 1e-12
-    one = OnlineHullEstimator()
-    for p in pts[:500]:
+
+
+@pytest.mark.parametrize("params", [HullParams(), HullParams.vision()])
+@pytest.mark.parametrize("split", [0, 5, 29, 30, 333])
+def test_add_many_is_bit_identical_to_add(params: HullParams, split: int) -> None:
+    # Same float operations in the same order (element-wise n̂·p, sequential warm-up sum, the
+    # same step arithmetic): the batched feed must give exactly the per-point boundaries, also
+    # when a call ends inside the warm-up (split < 29) and for any chunk size.
+    pts = _stream(6, 1200)
+    one = OnlineHullEstimator(params)
+    for p in pts:
         one.add(p)
-    many = OnlineHullEstimator()
-    many.add_many(pts[:500])
-    np.testing.assert_allclose(one.offsets, many.offsets, rtol=0, atol=1e-12)
+    for chunk in (1, 3, 64, 100, 5000):
+        many = OnlineHullEstimator(params)
+        many.add_many(pts[:split], chunk=chunk)
+        many.add_many(pts[split:], chunk=chunk)
+        np.testing.assert_array_equal(many.offsets, one.offsets)
+        np.testing.assert_array_equal(many.filter.running_max, one.filter.running_max)
+
+
+@pytest.mark.parametrize("n", [1, 2, 17, 29])
+def test_vectorised_warmup_matches_reference(n: int) -> None:
+    # fewer samples than the warm-up: only the one-pass warm-up runs; the boundary is
+    # min(0, mean) stepped once towards the last sample (reference: sample by sample)
+    rng = np.random.default_rng(n)
+    pts = rng.normal([0.5, -0.2], [1.0, 1.0], size=(n, 2))
+    est = OnlineHullEstimator(HullParams.vision())
+    est.add_many(pts)
+    for j in range(16):
+        th = 2.0 * math.pi * j / 16
+        q = [math.cos(th) * x + math.sin(th) * y for x, y in pts.tolist()]
+        ref = _reference_filter(q, 0.9, 10, 29)
+        assert abs(est.offsets[j] - ref[-1]) <= 1e-12
+
+
+def test_bad_chunk_is_refused() -> None:
+    from ccr_replay.model.hull import HullError
+
+    with pytest.raises(HullError, match="chunk"):
+        OnlineHullEstimator().add_many(np.zeros((3, 2)), chunk=0)
 
 
 def test_scalar_filter_matches_reference_and_vector_filter() -> None:
