@@ -44,6 +44,8 @@ from ccr_replay.metrics import (
     associate_labels,
     associate_scalar,
     associate_se2,
+    error_stats,
+    nearest_vertex_error,
     score_source,
 )
 from ccr_replay.report import ARCHIVE_SCHEMA, Archive, atomic_directory, build_report, jsonable
@@ -888,7 +890,7 @@ def run_pipeline(
 
     # ---- metrics ----------------------------------------------------------------------------
     tm = time.perf_counter()
-    metrics = _metrics(ts, outputs, oracle)
+    metrics = _metrics(ts, outputs, oracle, t_ref)
     _clock("metrics", time.perf_counter() - tm)
 
     commands = _command_intervals(cmd_events, t_ref, float(ts["t"].iloc[-1]))
@@ -995,8 +997,36 @@ def _command_intervals(events: list[Any], t_ref: float, t_end: float) -> list[di
     return out
 
 
+# Polygon vertex errors count only while the hand presses on the object (DESIGN §9).
+_VERTEX_MIN_FN = 2.0
+
+
+def _vertex_errors(ts: pd.DataFrame, outputs: dict[str, StageOutput], t_ref: float,
+                   cand: str) -> dict[str, Any] | None:
+    """|nearest-vertex error| [m] of `cand` polygons (frame overlays `<cand>_vertices`) against
+    the GT polygons of the same camera frames, on frames where F_n > 2 N."""
+    gt = outputs.get("groundtruth")
+    est = next((o for o in outputs.values()
+                if any(f"{cand}_vertices" in v for v in o.frame_overlays.values())), None)
+    if gt is None or est is None or "index" not in est.table.columns:
+        return None
+    t_of = dict(zip(est.table["index"].astype(int), est.table["t"].astype(float), strict=True))
+    t_rel = ts["t"].to_numpy(float)
+    fn = ts["f_normal"].to_numpy(float)
+    errs = []
+    for idx, ov in est.frame_overlays.items():
+        g = gt.frame_overlays.get(idx, {}).get("gt_vertices")
+        v = ov.get(f"{cand}_vertices")
+        if not g or not v or idx not in t_of:
+            continue
+        k = int(np.clip(np.searchsorted(t_rel, t_of[idx] - t_ref), 0, len(t_rel) - 1))
+        if fn[k] > _VERTEX_MIN_FN:
+            errs.append(nearest_vertex_error(np.asarray(g, float), np.asarray(v, float)))
+    return error_stats(errs).to_dict()
+
+
 def _metrics(ts: pd.DataFrame, outputs: dict[str, StageOutput],
-             oracle: pd.DataFrame | None) -> dict[str, Any]:
+             oracle: pd.DataFrame | None, t_ref: float = 0.0) -> dict[str, Any]:
     """All metrics of a run (DESIGN §9): scores of each estimate against the best truth."""
     cols = set(ts.columns)
     sources = {c.split("_", 1)[0] for c in cols if "_" in c}
@@ -1009,6 +1039,11 @@ def _metrics(ts: pd.DataFrame, outputs: dict[str, StageOutput],
             scores[f"{cand}_vs_{truth}"] = score_source(ts, cand, truth)
             if truth == "gt" and "oracle" in sources:
                 scores[f"{cand}_vs_oracle"] = score_source(ts, cand, "oracle")
+    for cand in ("vis", "kin"):
+        ve = _vertex_errors(ts, outputs, t_ref, cand)
+        if ve is not None:
+            scores.setdefault(f"{cand}_vs_gt", {"rows": 0, "errors": {}, "modes": {},
+                                                "geometries": {}})["errors"]["vertices"] = ve
     metrics: dict[str, Any] = {"truth": truth, "scores": scores}
     if "friction" in outputs:
         rep = outputs["friction"].report

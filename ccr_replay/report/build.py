@@ -138,7 +138,8 @@ def _summary_section(res: dict[str, Any]) -> Section:
 def _stats_table(caption: str, errors: dict[str, Any]) -> Table | None:
     if not errors:
         return None
-    units = {"theta_o": ("deg", 180.0 / np.pi), "s_hand": ("mm", 1e3), "s_ground": ("mm", 1e3)}
+    units = {"theta_o": ("deg", 180.0 / np.pi), "s_hand": ("mm", 1e3), "s_ground": ("mm", 1e3),
+             "vertices": ("mm", 1e3)}
     rows = []
     for q, st in errors.items():
         u, s = units.get(q, ("", 1.0))
