@@ -108,6 +108,19 @@ def test_timeseries_associates_hand_pose_and_oracle(run):
     np.testing.assert_allclose(ts["f_normal"], [s["f_normal"] for s in truth], atol=0.25)
 
 
+def test_commands_become_intervals(run):
+    got = [(c["primitive"], c["t_start"], c["t_stop"], c["delta_theta_o"], c["delta_s_hand"])
+           for c in run.results["commands"]]
+    want = [(p.primitive, p.t0, p.t1, p.d_theta, p.d_s_hand) for p in scripted.PHASES
+            if p.primitive]
+    assert [g[0] for g in got] == [w[0] for w in want]
+    for g, w in zip(got, want, strict=True):
+        # start/stop events are stamped on the 200 Hz sample grid: within one period (5 ms)
+        assert g[1] == pytest.approx(w[1], abs=0.0051)
+        assert g[2] == pytest.approx(w[2], abs=0.0051)
+        assert g[3:] == pytest.approx(w[3:])
+
+
 def test_friction_metrics_follow_the_script(run):
     m = run.results["metrics"]
     assert m["truth"] == "oracle"  # no camera: the oracle is the truth
