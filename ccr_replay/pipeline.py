@@ -843,6 +843,7 @@ def run_pipeline(
         elif kind == "frame":
             tr = time.perf_counter()
             picker.offer(_ShiftedFrame(sample, t_first or 0.0))
+            sample = _SharedFrame(sample)  # decoded at most once for all stages
             _clock("report frames", time.perf_counter() - tr)
         for spec, stage in stages:
             if kind in stage.kinds:
@@ -948,6 +949,29 @@ def run_pipeline(
         arc.write()
     return RunResult(out_dir=out, results=jsonable(results), html=out / "report.html",
                      pdf=out / "report.pdf")
+
+
+class _SharedFrame:
+    """A camera frame whose pixels are decoded at most once, however many stages ask.
+
+    Same attributes as `ccr_replay.io.CameraFrame` (index, t, encoding, frame_id, image());
+    the decoded image lives as long as this sample is being dispatched.
+    """
+
+    def __init__(self, frame: Any) -> None:
+        self.index = frame.index
+        self.t = frame.t
+        self.encoding = getattr(frame, "encoding", "")
+        self.frame_id = getattr(frame, "frame_id", "")
+        self._frame = frame
+        self._image: np.ndarray | None = None
+
+    def image(self) -> np.ndarray:
+        if self._image is None:
+            img = self._frame.image()
+            img.setflags(write=False)  # shared by the stages: nobody may draw on it
+            self._image = img
+        return self._image
 
 
 class _ShiftedFrame:
