@@ -31,6 +31,8 @@ venv: system-deps $(STAMP)
 
 demo: venv
 	$(BIN)/ccr-replay info $(DEMO_LOG)
+	$(BIN)/ccr-replay run $(DEMO_LOG) --out reports/demo
+	@echo "demo report: $(CURDIR)/reports/demo/report.html (and report.pdf)"
 
 test: venv
 	$(BIN)/ruff check .
