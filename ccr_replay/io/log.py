@@ -526,6 +526,13 @@ class PlanarLog:
         row["primitive"] = str(msg.primitive)
         row["vertices_x"] = array(msg.vertices_x)
         row["vertices_y"] = array(msg.vertices_y)
+        cam = msg.camera_in_base
+        for key, value in (
+            ("x", cam.position.x), ("y", cam.position.y), ("z", cam.position.z),
+            ("qx", cam.orientation.x), ("qy", cam.orientation.y),
+            ("qz", cam.orientation.z), ("qw", cam.orientation.w),
+        ):
+            row[f"camera_in_base_{key}"] = float(value)
         byname = {str(c.name): c for c in msg.contacts}
         for name in CONTACT_NAMES:
             c = byname.get(name)
@@ -538,7 +545,9 @@ class PlanarLog:
     def oracle(self) -> pd.DataFrame | None:
         """The simulator oracle (`SimState`), or None when the log has none (validation only).
 
-        Scalar fields as columns, `vertices_x`/`vertices_y` array-valued, and per contact c in
+        Scalar fields as columns, `vertices_x`/`vertices_y` array-valued, the true camera
+        optical frame in `base` as `camera_in_base_{x,y,z}` [m] and `camera_in_base_{qx,qy,qz,qw}`
+        (identity when the scene has no camera), and per contact c in
         `CONTACT_NAMES`: `c_geometry`, `c_mode`, `c_f_normal`, `c_f_tangent`,
         `c_slip_velocity` (contacts absent from a message read as "none" / 0).
         """

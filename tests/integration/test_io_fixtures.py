@@ -47,3 +47,30 @@ def test_fixture_planar_signals_match_oracle(name, fmt):
     pressing = wrench.f_normal > 5.0
     assert pressing.mean() > 0.5  # the trials press most of the time
     assert (wrench.f_y[pressing] < 0).mean() > 0.9  # pushing down on an object on the ground
+
+
+@pytest.mark.parametrize(("name", "fmt"), CASES[-1:])
+def test_oracle_true_camera_is_near_the_calibrated_tf_static_one(name, fmt):
+    # The simulator publishes the camera "as calibrated" on /tf_static (the true pose perturbed
+    # by about 1 mm and 0.2 deg, DESIGN §3.3) and the true pose in the oracle: both read
+    # independently here must agree within a few mm / 1 deg, and must not be identical.
+    with open_log(FIXTURES / name) as log:
+        oracle = log.oracle()
+        T_cal = log.static_tf().lookup("base", "camera_optical")
+    first = oracle.iloc[0]
+    p_true = np.array([first[f"camera_in_base_{k}"] for k in ("x", "y", "z")])
+    q = np.array([first[f"camera_in_base_{k}"] for k in ("qx", "qy", "qz", "qw")])
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-6
+    x, y, z, w = q
+    R_true = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    offset_m = np.linalg.norm(T_cal[:3, 3] - p_true)
+    cos_angle = (np.trace(R_true.T @ T_cal[:3, :3]) - 1.0) / 2.0
+    angle_deg = np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0)))
+    assert 1e-5 < offset_m < 0.005
+    assert 0.01 < angle_deg < 1.0
