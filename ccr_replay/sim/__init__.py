@@ -7,7 +7,13 @@ scenarios and the oracle (DESIGN §3.3, §4).
 """
 
 from ccr_replay.sim.controller import CcrController, ControllerParams, ControlState
-from ccr_replay.sim.errors import ScenarioError, SimError, SimFailureError
+from ccr_replay.sim.errors import (
+    CameraError,
+    DatasetError,
+    ScenarioError,
+    SimError,
+    SimFailureError,
+)
 from ccr_replay.sim.oracle import CONTACT_NAMES, ContactInfo, OracleSample, observe
 from ccr_replay.sim.runner import CommandRecord, OracleTrace, SimResult, Simulation, simulate
 from ccr_replay.sim.scenario import (
@@ -31,11 +37,13 @@ __all__ = [
     "PALM_TAG_ID",
     "PALM_TAG_SIZE",
     "PRIMITIVES",
+    "CameraError",
     "CcrController",
     "CommandRecord",
     "ContactInfo",
     "ControlState",
     "ControllerParams",
+    "DatasetError",
     "EnvironmentSpec",
     "FrictionSpec",
     "NoiseSpec",

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ccr_replay.errors import CcrReplayError
+from ccr_replay.sim.errors import CameraError
 
 # MuJoCo picks its GL backend when it is first imported: default to headless EGL (DESIGN §4).
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -52,10 +52,6 @@ _GL_PACKAGES = "libegl1 libgl1-mesa-dri libegl-mesa0"
 # Rotation taking plane-frame P components to base components: base = R_BP · P.
 # x_base = x_P, y_base = −z_P, z_base = y_P.
 _R_BASE_FROM_PLANE = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-
-
-class CameraError(CcrReplayError):
-    """A bad `[camera]` table, or a renderer that cannot run (missing GL stack)."""
 
 
 def plane_to_base(p: Any) -> np.ndarray:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ccr_replay.sim.errors import SimError, SimFailureError
+from ccr_replay.sim.errors import DatasetError, SimError, SimFailureError
 
 __all__ = [
     "FIXTURES",
@@ -46,10 +46,6 @@ MAX_FIXTURE_BYTES = 10 * 1000 * 1000
 MAX_TOTAL_BYTES = 60 * 1000 * 1000
 
 _SUFFIX = {"bag": ".bag", "mcap": ".mcap", "rosbag2-sqlite3": "", "rosbag2-mcap": ""}
-
-
-class DatasetError(SimError):
-    """A fixture or manifest that is missing, corrupt, or does not match its checksum."""
 
 
 @dataclass(frozen=True)

@@ -4,11 +4,19 @@ from __future__ import annotations
 
 from ccr_replay.errors import CcrReplayError
 
-__all__ = ["ScenarioError", "SimError", "SimFailureError"]
+__all__ = ["CameraError", "DatasetError", "ScenarioError", "SimError", "SimFailureError"]
 
 
 class SimError(CcrReplayError):
     """The simulator cannot run (bad model, unwritable output, ...)."""
+
+
+class CameraError(SimError):
+    """A bad `[camera]` table, or a renderer that cannot run (missing GL stack)."""
+
+
+class DatasetError(SimError):
+    """A fixture or manifest that is missing, corrupt, or does not match its checksum."""
 
 
 class ScenarioError(SimError):
