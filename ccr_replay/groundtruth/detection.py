@@ -31,9 +31,10 @@ changes.
 
 from __future__ import annotations
 
+import atexit
 import functools
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import cv2
 import numpy as np
@@ -75,6 +76,13 @@ class DetectorParams:
         pupil_quad_sigma: pupil `quad_sigma` [px] (Gaussian blur before quad detection).
         pupil_decode_sharpening: pupil `decode_sharpening`.
         max_hamming: reject pupil decodes with more corrected bits than this.
+        roi_tracking: OpenCV only — detect in a crop around the previous frame's tags (all
+            of them, grown by `roi_margin` × their extent, at least 24 px), with a full-frame
+            detection every `roi_full_every` frames and whenever the crop finds fewer tags
+            than the last full frame. Measured on the fixture: 21 → 5.3 ms per 640x480 frame
+            in the crop (benchmarks/bench_groundtruth.py reports the mix).
+        roi_margin: crop growth, as a fraction of the tags' bounding-box size.
+        roi_full_every: frames between forced full-frame detections.
         corner_frame: "opencv-texture" (default: the frame of the upright
             `cv2.aruco.generateImageMarker` image, which is how our simulator textures its tags —
             checked on the fixture logs: θ_o is off by 180° with "official") or "official"
@@ -89,6 +97,9 @@ class DetectorParams:
     pupil_quad_sigma: float = 0.0
     pupil_decode_sharpening: float = 0.25
     max_hamming: int = 1
+    roi_tracking: bool = True
+    roi_margin: float = 0.6
+    roi_full_every: int = 15
     corner_frame: Literal["official", "opencv-texture"] = "opencv-texture"
 
 
@@ -194,19 +205,39 @@ class _OpenCVDetector:
         return out
 
 
+# pupil-apriltags 1.0.4's Detector.__del__ frees the tag family before the detector, whose
+# destruction then reads the freed family: a use-after-free that segfaults now and then when a
+# Detector is garbage-collected (seen in our test runs). So we create one Detector per setting,
+# keep it for the whole process, and disarm the destructor at exit (the OS frees the memory).
+_PUPIL_DETECTORS: dict[tuple[float, float, float], Any] = {}
+
+
+def _disarm_pupil_detectors() -> None:
+    for det in _PUPIL_DETECTORS.values():
+        det.tag_detector_ptr = None  # __del__ then does nothing
+
+
+def _pupil_detector(params: DetectorParams) -> Any:
+    import pupil_apriltags
+
+    key = (float(params.pupil_quad_decimate), float(params.pupil_quad_sigma),
+           float(params.pupil_decode_sharpening))
+    det = _PUPIL_DETECTORS.get(key)
+    if det is None:
+        if not _PUPIL_DETECTORS:
+            atexit.register(_disarm_pupil_detectors)
+        det = pupil_apriltags.Detector(
+            families="tag36h11", nthreads=1, quad_decimate=key[0], quad_sigma=key[1],
+            refine_edges=1, decode_sharpening=key[2],
+        )
+        _PUPIL_DETECTORS[key] = det
+    return det
+
+
 class _PupilDetector:
     def __init__(self, params: DetectorParams) -> None:
-        import pupil_apriltags
-
         self.params = params
-        self._det = pupil_apriltags.Detector(
-            families="tag36h11",
-            nthreads=1,
-            quad_decimate=float(params.pupil_quad_decimate),
-            quad_sigma=float(params.pupil_quad_sigma),
-            refine_edges=1,
-            decode_sharpening=float(params.pupil_decode_sharpening),
-        )
+        self._det = _pupil_detector(params)
         # pupil is in the official frame; the OpenCV-texture frame is rotated back by -k
         self._roll = 0 if params.corner_frame == "official" else -opencv_rotation_steps()
 
@@ -222,11 +253,60 @@ class _PupilDetector:
         return out
 
 
+class _RoiTracker:
+    """Detect in a crop around the previous frame's tags; full frame now and then."""
+
+    def __init__(self, inner: _OpenCVDetector, params: DetectorParams) -> None:
+        self.params = params
+        self._inner = inner
+        self._box: tuple[int, int, int, int] | None = None
+        self._since_full = 0
+        self._full_count = 0
+        self.full_frames = 0
+        self.roi_frames = 0
+
+    def _update_box(self, dets: list[TagDetection], shape: tuple[int, ...]) -> None:
+        if not dets:
+            self._box = None
+            return
+        pts = np.vstack([d.corners for d in dets])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        grow = np.maximum(self.params.roi_margin * (hi - lo), 24.0)
+        x0, y0 = np.floor(lo - grow).astype(int)
+        x1, y1 = np.ceil(hi + grow).astype(int)
+        h, w = shape[:2]
+        self._box = (max(x0, 0), max(y0, 0), min(x1, w), min(y1, h))
+
+    def _full(self, gray: np.ndarray) -> list[TagDetection]:
+        dets = self._inner.detect(gray)
+        self.full_frames += 1
+        self._since_full = 0
+        self._full_count = len(dets)
+        self._update_box(dets, gray.shape)
+        return dets
+
+    def detect(self, image: np.ndarray) -> list[TagDetection]:
+        gray = _gray(image)
+        self._since_full += 1
+        if self._box is None or self._since_full >= self.params.roi_full_every:
+            return self._full(gray)
+        x0, y0, x1, y1 = self._box
+        crop = np.ascontiguousarray(gray[y0:y1, x0:x1])
+        dets = [TagDetection(d.tag_id, np.add(d.corners, (x0, y0)), d.backend, d.quality)
+                for d in self._inner.detect(crop)]
+        if len(dets) < self._full_count:
+            return self._full(gray)
+        self.roi_frames += 1
+        self._update_box(dets, gray.shape)
+        return dets
+
+
 def make_detector(params: DetectorParams | None = None) -> TagDetector:
-    """The detector of `params.backend` (default OpenCV)."""
+    """The detector of `params.backend` (default OpenCV, with ROI tracking)."""
     params = params or DetectorParams()
     if params.backend == "opencv":
-        return _OpenCVDetector(params)
+        det = _OpenCVDetector(params)
+        return _RoiTracker(det, params) if params.roi_tracking else det
     if params.backend == "pupil":
         return _PupilDetector(params)
     raise GroundTruthError(f"unknown tag-detection backend {params.backend!r} (opencv, pupil)")

@@ -47,11 +47,9 @@ def test_official_bits_match_pupil_decoding():
     img = np.full((10, 10), 255, np.uint8)
     img[1:9, 1:9] = bits
     img = cv2.resize(img, (300, 300), interpolation=cv2.INTER_NEAREST)
-    import pupil_apriltags
-
-    det = pupil_apriltags.Detector(families="tag36h11").detect(img)
+    det = make_detector(DetectorParams(backend="pupil", corner_frame="official")).detect(img)
     assert [d.tag_id for d in det] == [0]
-    c = det[0].corners
+    c = det[0].corners  # pupil's own order (only the 0.5 px convention shift applied)
     # bottom-left = large v, small u (pixels 30..270 are the black square)
     assert c[0][0] < 150 < c[0][1]
     assert c[1][0] > 150 and c[1][1] > 150
@@ -119,3 +117,24 @@ def test_no_tag_and_bad_input():
         make_detector().detect(np.zeros((10, 10), np.float32))
     with pytest.raises(GroundTruthError, match="backend"):
         make_detector(DetectorParams(backend="nope"))  # type: ignore[arg-type]
+
+
+def test_roi_tracking_matches_full_frame_and_finds_new_tags():
+    full = make_detector(DetectorParams(roi_tracking=False))
+    roi = make_detector(DetectorParams(roi_tracking=True, roi_full_every=4))
+    seen = []
+    for k in range(8):
+        tags = [SyntheticTag(5, 0.035, -0.05 + 0.004 * k, 0.1, 0.3 + 0.02 * k, 0.03)]
+        if k >= 3:  # a second tag appears far from the first one's crop
+            tags.append(SyntheticTag(9, 0.035, 0.12, 0.2, 0.0, 0.03))
+        img = render_tags(CAM, T, tags, seed=40 + k)
+        a = {d.tag_id: d.corners for d in full.detect(img)}
+        b = {d.tag_id: d.corners for d in roi.detect(img)}
+        seen.append(set(b))
+        for tid in set(a) & set(b):
+            # same detector on a crop: identical up to the crop's effect on thresholding
+            assert np.max(np.abs(a[tid] - b[tid])) < 0.2
+        assert 5 in b
+    # tag 9 (from frame 3) is found at the latest at the next forced full frame (frame 4)
+    assert all(9 in s for s in seen[4:])
+    assert roi.roi_frames > 0 and roi.full_frames >= 2
