@@ -3,8 +3,9 @@
 Run: `.venv/bin/python benchmarks/bench_groundtruth.py [LOG] [--frames N]`
 (default LOG: datasets/fixtures/triangle_mixed_short.mcap). Measures, in this process:
 - JPEG decode ms/frame (the baseline every detector pays anyway),
-- detection ms/frame for OpenCV (CORNER_REFINE_APRILTAG) and pupil-apriltags, side by side,
-  and their ratio; the DESIGN §10 budget is ≤ 10 ms per frame,
+- detection ms/frame for OpenCV (CORNER_REFINE_APRILTAG) on the full frame and with ROI
+  tracking (the default), and pupil-apriltags, side by side, with their ratios; the DESIGN §10
+  budget is ≤ 10 ms per frame,
 - the whole `run_groundtruth` on the log cold (empty cache) and warm (second run), and the
   speed-up of the cached rerun (no detection at all).
 Prints; asserts nothing.
@@ -49,8 +50,13 @@ def main() -> int:
         print(f"log {args.log}: {len(frames)} frames {frames[0].shape[1]}x{frames[0].shape[0]}")
         print(f"decode (baseline): {decode_ms:7.2f} ms/frame")
         per = {}
-        for backend in ("opencv", "pupil"):
-            det = make_detector(DetectorParams(backend=backend))
+        variants = {
+            "opencv full-frame": DetectorParams(backend="opencv", roi_tracking=False),
+            "opencv roi (default)": DetectorParams(backend="opencv"),
+            "pupil": DetectorParams(backend="pupil"),
+        }
+        for backend, dp in variants.items():
+            det = make_detector(dp)
             det.detect(frames[0])  # warm-up
             times = []
             for img in frames:
@@ -58,10 +64,12 @@ def main() -> int:
                 det.detect(img)
                 times.append(1000 * (time.perf_counter() - t))
             per[backend] = statistics.median(times)
-            print(f"detect {backend:6s}: median {per[backend]:7.2f} ms/frame, "
+            print(f"detect {backend:21s}: median {per[backend]:7.2f} ms/frame, "
                   f"p90 {sorted(times)[int(0.9 * len(times))]:7.2f} ms  "
                   f"({per[backend] / decode_ms:5.2f}x decode)")
-        print(f"opencv / pupil: {per['opencv'] / per['pupil']:.2f}x")
+        print(f"opencv full-frame / pupil: {per['opencv full-frame'] / per['pupil']:.2f}x; "
+              f"opencv roi / pupil: {per['opencv roi (default)'] / per['pupil']:.2f}x; "
+              f"roi speed-up: {per['opencv full-frame'] / per['opencv roi (default)']:.2f}x")
 
         with tempfile.TemporaryDirectory() as tmp:
             cache = DetectionCache(tmp)
