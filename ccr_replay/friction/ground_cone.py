@@ -152,6 +152,14 @@ class GroundConeEstimator:
         self.rejected = 0
         self.last_outside_fraction = math.nan
 
+    def reset(self) -> None:
+        """Forget every sample: back to the prior cone (constant memory: a fresh filter)."""
+        self.hull = OnlineHullEstimator(self.params.hull)
+        self.n_samples = 0
+        self.cone = _cone_from(None, None, self.params.mu_prior, 0)
+        self._pending.clear()
+        self.last_outside_fraction = math.nan
+
     def add(self, f_x: float, f_y: float) -> bool:
         """Feed one hand force; returns True when this sample triggered a rebuild."""
         self._pending.append((f_x, f_y))

@@ -82,10 +82,16 @@ class ModeParams:
     margin: a contact "may slide" in a direction when the wrench is within this distance of (or
         past) a constraint of that direction, measured on unit-normal rows [N].
     latch: a "may slide" call is held for this long after its last trigger [s of log time].
+    onset: for this long after a contact is established — the hand: F_n rises above
+        `contact_force`; the ground: the first wrench sample of the log — the contact "may
+        slide" whatever the wrench says, in the direction of its nearer constraint [s of log
+        time]. The stick call rests on quasi-static balance, which does not hold while an impact
+        or the settling of a new contact is under way (our addition; 0 disables it).
     """
 
     margin: float = 1.0
     latch: float = 0.05
+    onset: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -109,6 +115,13 @@ class FrictionParams:
         (`wall_primitives`) is running according to the logged commands. While walls are
         allowed the ground constraints are frozen and their violation signals wall contact.
     wall_primitives: primitive names (ccr_msgs/PrimitiveCommand) during which walls are allowed.
+    keep_primitives: primitives that do not change the contact configuration ("hold"): they
+        keep the walls state of the primitive before them (our addition; () disables it).
+    provisional_setup: with walls = "commands", the ground cone learnt before the first
+        primitive (the set-up: settling, establishing contact) is provisional — used, but
+        dropped (back to the prior) when that first primitive is a wall primitive, because
+        the set-up was then already at the wall and its wrenches may carry wall load (our
+        addition; False reproduces the reference).
     """
 
     hand: HandConeParams = field(default_factory=HandConeParams)
@@ -123,3 +136,5 @@ class FrictionParams:
         "slide_hand_wall_right",
         "corner_pivot",
     )
+    keep_primitives: tuple[str, ...] = ("hold",)
+    provisional_setup: bool = True

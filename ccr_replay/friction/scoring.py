@@ -22,7 +22,9 @@ Keys of the result (JSON-ready; None where undefined):
   the oracle has any wall contact or the estimator reports any; else None. A true wall contact
   is an oracle wall mode other than "none" whose normal force exceeds `wall_force_min` (0 N:
   a wall that touches without load cannot show in any wrench); `wall_touching` counts the
-  oracle rows in touch regardless of force.
+  oracle rows in touch regardless of force; `wall_detection_touching`: the same scores with
+  every touching row as a true contact (geometric contact, loaded or not) — a second view,
+  not a replacement: it tells whether false positives are walls in touch without load.
 """
 
 from __future__ import annotations
@@ -152,34 +154,31 @@ def score_against_oracle(
         c: {k: v for k, v in contacts[c].items() if k.startswith("n_")} for c in contacts
     }
 
-    true_w, est_w = [], []
-    touching = 0
+    true_w, touch_w, est_w = [], [], []
     for side in ("left", "right"):
         col = f"wall_{side}_mode"
         if col in rows.columns:
             touch = rows[col].to_numpy().astype(str) != "none"
-            touching += int(touch.sum())
+            touch_w.append(touch)
             fcol = f"wall_{side}_f_normal"
             if fcol in rows.columns:
                 touch = touch & (rows[fcol].to_numpy(dtype=float) > wall_force_min)
             true_w.append(touch)
             est_w.append(est[f"wall_{side}"].to_numpy(dtype=bool))
-    out["wall_touching"] = touching
+    out["wall_touching"] = int(sum(int(t.sum()) for t in touch_w))
+    out["wall_detection"] = out["wall_detection_touching"] = None
     if true_w:
-        tw = np.concatenate(true_w)
         ew = np.concatenate(est_w)
-        if tw.any() or ew.any():
-            tp = int(np.sum(tw & ew))
-            out["wall_detection"] = {
-                "precision": _rate(tp, int(ew.sum())),
-                "recall": _rate(tp, int(tw.sum())),
-                "n_true": int(tw.sum()),
-                "n_estimated": int(ew.sum()),
-            }
-        else:
-            out["wall_detection"] = None
-    else:
-        out["wall_detection"] = None
+        for key, truth in (("wall_detection", true_w), ("wall_detection_touching", touch_w)):
+            tw = np.concatenate(truth)
+            if tw.any() or ew.any():
+                tp = int(np.sum(tw & ew))
+                out[key] = {
+                    "precision": _rate(tp, int(ew.sum())),
+                    "recall": _rate(tp, int(tw.sum())),
+                    "n_true": int(tw.sum()),
+                    "n_estimated": int(ew.sum()),
+                }
     return out
 
 
@@ -211,7 +210,7 @@ def friction_summary(run: FrictionRun, oracle: pd.DataFrame | None = None) -> di
         "scored": oracle is not None and len(oracle) > 0,
     }
     keys = ("mu_hand_true", "ground_cone_contained", "stick_precision", "stick_recall",
-            "slide_called_stick_rate", "wall_detection")
+            "slide_called_stick_rate", "wall_detection", "wall_detection_touching")
     if out["scored"]:
         out.update(score_against_oracle(run, oracle))
     else:

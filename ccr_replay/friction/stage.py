@@ -81,6 +81,11 @@ class FrictionEstimate:
         return self.wall_left or self.wall_right
 
 
+def _nearer(slack: tuple[float, float]) -> str:
+    """The slide direction of the nearer of two constraints (larger slack; positive on ties)."""
+    return "slide_positive" if slack[0] >= slack[1] else "slide_negative"
+
+
 class FrictionEstimator:
     """Streaming friction estimator (hand cone, ground cone, stick/slip, walls)."""
 
@@ -93,13 +98,21 @@ class FrictionEstimator:
             )
         if p.ground.rebuild_every < 1:
             raise FrictionError("friction parameter 'ground.rebuild_every' must be >= 1")
-        if p.mode.margin < 0 or p.mode.latch < 0:
-            raise FrictionError("friction parameters 'mode.margin' and 'mode.latch' must be >= 0")
+        if p.mode.margin < 0 or p.mode.latch < 0 or p.mode.onset < 0:
+            raise FrictionError(
+                "friction parameters 'mode.margin', 'mode.latch' and 'mode.onset' must be >= 0"
+            )
         self.hand = HandConeEstimator(p.hand)
         self.ground = GroundConeEstimator(p.ground)
         self._hand_latch = SlipLatch(p.mode.margin, p.mode.latch)
         self._ground_latch = SlipLatch(p.mode.margin, p.mode.latch)
+        self._hand_onset = math.nan  # log time the current hand contact was established
+        self._log_start = math.nan  # log time of the first wrench sample
         self._wall_primitive = False
+        self._last_wall = False
+        self._setup = True  # no contact-changing primitive has started yet
+        #: True once the set-up's ground cone was dropped (the first primitive was a wall one)
+        self.setup_discarded = False
         self._trust_angle = p.hand.trust_angle
         self._prior_angle = math.atan(p.hand.mu_prior)
         self._estimate = self._make(math.nan, "none", "stick", False, False, (-math.inf,) * 2,
@@ -142,13 +155,27 @@ class FrictionEstimator:
         if hasattr(sample, "f_normal"):
             return self._update_wrench(sample)
         if hasattr(sample, "primitive") and hasattr(sample, "event"):
-            name = str(sample.primitive)
-            event = str(sample.event)
-            if event == "start":
-                self._wall_primitive = name in self.params.wall_primitives
-            elif event == "stop":
-                self._wall_primitive = False
+            self._command(str(sample.primitive), str(sample.event))
         return self._estimate
+
+    def _command(self, name: str, event: str) -> None:
+        """A primitive starts or stops: switch walls (walls = "commands") and settle the
+        provisional set-up cone (see `FrictionParams.provisional_setup`)."""
+        p = self.params
+        if event == "start":
+            # a keep primitive ("hold") has the contacts of the primitive before it
+            keep = name in p.keep_primitives
+            wall = self._last_wall if keep else name in p.wall_primitives
+            self._wall_primitive = self._last_wall = wall
+            if self._setup and not keep:
+                self._setup = False
+                if wall and p.walls == "commands" and p.provisional_setup:
+                    # the trial started at the wall: what was learnt so far may include wall
+                    # load, so it cannot bound ground friction — back to the prior
+                    self.ground.reset()
+                    self.setup_discarded = True
+        elif event == "stop":
+            self._wall_primitive = False
 
     def _update_wrench(self, s: object) -> FrictionEstimate:
         try:
@@ -176,8 +203,13 @@ class FrictionEstimator:
             s_, c_ = math.sin(th), math.cos(th)
             hand_slack = (-s_ * f_n + c_ * f_t, -s_ * f_n - c_ * f_t)
             hand_mode = self._hand_latch.update(t, *hand_slack)
+            if math.isnan(self._hand_onset):
+                self._hand_onset = t
+            if t - self._hand_onset < p.mode.onset:
+                hand_mode = _nearer(hand_slack)  # contact just made: may slide
         else:
             self._hand_latch.reset()
+            self._hand_onset = math.nan
             hand_slack = (-math.inf, -math.inf)
             hand_mode = "none"
         sp, sn, _ = self.ground.cone.slack(f_x, f_y)
@@ -185,6 +217,10 @@ class FrictionEstimator:
         # also without hand contact: a near-zero force sits at the hull's origin vertex, so the
         # ground "may slide" — no information is no licence to call a stick (§3.1)
         ground_mode = self._ground_latch.update(t, sp, sn)
+        if math.isnan(self._log_start):
+            self._log_start = t
+        if t - self._log_start < p.mode.onset:
+            ground_mode = _nearer(ground_slack)  # the object may still be settling
         left = right = False
         if walls_allowed and in_contact:
             left, right = detect_walls(sp, sn, p.wall.violation)

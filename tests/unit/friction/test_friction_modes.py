@@ -94,10 +94,13 @@ def test_stage_learns_hand_cone_and_classifies() -> None:
 
 def test_walls_frozen_ground_and_commands() -> None:
     est = FrictionEstimator(FrictionParams(walls="commands"))
+    est.update(_Cmd("pivot", "start"))  # a wall-free primitive first: the set-up is kept
     # no wall primitive: a force far outside the prior ground cone is a ground slide, no wall
     e = est.update(_sample(0.0, 10.0, 0.0, theta_h=math.atan(1.0)))  # F = (7.07, −7.07)
     assert not e.walls_allowed and not e.wall_contact and e.ground_mode == "slide_positive"
     n_fed = est.ground.n_samples
+    assert n_fed == 1
+    est.update(_Cmd("pivot", "stop"))
     est.update(_Cmd("wall_pivot", "start"))
     e = est.update(_sample(0.01, 10.0, 0.0, theta_h=math.atan(1.0)))
     # prior row (1, 0.3)/‖·‖·F = (7.07 − 2.12)/1.044 = 4.74 N > 3 N → wall on the right
@@ -109,6 +112,106 @@ def test_walls_frozen_ground_and_commands() -> None:
     est.update(_Cmd("wall_pivot", "stop"))
     e = est.update(_sample(0.03, 10.0, 0.0, theta_h=math.atan(1.0)))
     assert not e.walls_allowed and not e.wall_contact
+
+
+def _setup_stream(est: FrictionEstimator, n: int = 300) -> float:
+    """n set-up samples with the hand force on |F_x| = 0.8·(−F_y) (the kind of load a wall can
+    add to ground friction); returns the next log time."""
+    rng = np.random.default_rng(8)
+    t = 0.0
+    for _ in range(n):
+        fy = -rng.uniform(5.0, 20.0)
+        fx = rng.choice([-0.8, 0.8]) * -fy
+        f_n = math.hypot(fx, fy)
+        est.update(WrenchSample(t, fx, fy, 0.0, f_n, 0.0))
+        t += 0.005
+    return t
+
+
+def test_setup_cone_dropped_when_the_first_primitive_is_a_wall_one() -> None:
+    # the trial starts at the wall: the set-up's cone may include wall load → back to the prior
+    est = FrictionEstimator(FrictionParams(walls="commands"))
+    t = _setup_stream(est)
+    assert est.ground.cone.polygon is not None  # learnt provisionally, used meanwhile
+    est.update(_Cmd("wall_pivot", "start"))
+    assert est.setup_discarded
+    assert est.ground.cone.polygon is None and est.ground.cone.from_prior == (True, True, True)
+    assert est.ground.n_samples == 0
+    # F = (7.07, −7.07): 4.74 N past the prior row (see above) → wall on the right; with the
+    # set-up cone (|F_x| up to 0.8·(−F_y) learnt) it would have been inside
+    e = est.update(_sample(t, 10.0, 0.0, theta_h=math.atan(1.0)))
+    assert e.walls_allowed and e.wall_right
+
+    # a wall-free first primitive confirms the set-up cone; a later wall primitive freezes it
+    est = FrictionEstimator(FrictionParams(walls="commands"))
+    t = _setup_stream(est)
+    poly = est.ground.cone.polygon
+    est.update(_Cmd("pivot", "start"))
+    est.update(_Cmd("pivot", "stop"))
+    est.update(_Cmd("wall_pivot", "start"))
+    assert not est.setup_discarded and est.ground.cone.polygon is poly
+    e = est.update(_sample(t, 10.0, 0.0, theta_h=math.atan(1.0)))
+    assert e.walls_allowed and not e.wall_contact  # inside the learnt cone (ratio 1 vs ~0.8:
+    # (7.07 − 0.8·7.07)/1.28 = 1.1 N past it at most, below the 3 N wall threshold)
+
+    # provisional_setup = False: the reference behaviour, the set-up cone is kept
+    est = FrictionEstimator(FrictionParams(walls="commands", provisional_setup=False))
+    _setup_stream(est)
+    poly = est.ground.cone.polygon
+    est.update(_Cmd("wall_pivot", "start"))
+    assert not est.setup_discarded and est.ground.cone.polygon is poly
+
+
+def test_hold_keeps_the_walls_state_of_the_primitive_before() -> None:
+    est = FrictionEstimator(FrictionParams(walls="commands"))
+    est.update(_Cmd("hold", "start"))  # a hold first decides nothing about the set-up
+    est.update(_Cmd("hold", "stop"))
+    est.update(_Cmd("wall_pivot", "start"))
+    assert est.walls_allowed and est.setup_discarded
+    est.update(_Cmd("wall_pivot", "stop"))
+    assert not est.walls_allowed
+    est.update(_Cmd("hold", "start"))
+    assert est.walls_allowed  # still at the wall
+    est.update(_Cmd("hold", "stop"))
+    est.update(_Cmd("pivot", "start"))
+    est.update(_Cmd("pivot", "stop"))
+    est.update(_Cmd("hold", "start"))
+    assert not est.walls_allowed
+    # keep_primitives = (): a hold is just a wall-free primitive
+    est = FrictionEstimator(FrictionParams(walls="commands", keep_primitives=()))
+    est.update(_Cmd("wall_pivot", "start"))
+    est.update(_Cmd("wall_pivot", "stop"))
+    est.update(_Cmd("hold", "start"))
+    assert not est.walls_allowed
+
+
+def test_contact_onset_may_slide() -> None:
+    est = FrictionEstimator(FrictionParams())
+    # first sample of the log, no hand contact, force well inside the prior ground cone
+    # (F = (0, −1.5) → slack (0.3·(−1.5))/1.044 = −0.43 N: "may slide" anyway at that size) —
+    # use the onset on the hand instead: an impact at F_n = 40 N, centred: slack
+    # −sin(atan 0.1)·40 = −3.98 N, far inside, yet the contact was just made → may slide
+    e = est.update(_sample(0.0, 40.0, 1.0))
+    assert e.hand_mode == "slide_positive"  # nearer constraint: F_t > 0
+    e = est.update(_sample(0.045, 40.0, -1.0))
+    assert e.hand_mode == "slide_negative"  # still within 0.05 s of the onset
+    e = est.update(_sample(0.05, 40.0, 0.0))
+    assert e.hand_mode == "stick"  # 0.05 s after the onset: the wrench decides
+    # ground: the first 0.05 s of the log; F = (0, −40) is 11.5 N inside the prior rows
+    assert e.ground_mode == "stick"
+    # contact lost and made again: a new onset
+    assert est.update(_sample(0.06, 1.0, 0.0)).hand_mode == "none"
+    assert est.update(_sample(0.065, 40.0, 0.0)).hand_mode.startswith("slide")
+    assert est.update(_sample(0.12, 40.0, 0.0)).hand_mode == "stick"
+
+    est = FrictionEstimator(FrictionParams())
+    e = est.update(_sample(0.0, 40.0, 0.0))
+    assert e.ground_mode.startswith("slide")  # the log's first moment: the object may settle
+    assert est.update(_sample(0.05, 40.0, 0.0)).ground_mode == "stick"
+
+    off = FrictionEstimator(override(FrictionParams(), {"mode": {"onset": 0.0}}))
+    e = off.update(_sample(0.0, 40.0, 1.0))
+    assert e.hand_mode == "stick" and e.ground_mode == "stick"
 
 
 def test_stage_ignores_other_samples_and_bad_values() -> None:
