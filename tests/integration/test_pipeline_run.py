@@ -192,9 +192,9 @@ def test_sigint_leaves_no_archive_and_rerun_works(scripted_log, tmp_path):
     assert not out.exists()
     assert [q.name for q in out.parent.iterdir()] == []  # no temporary folder left either
 
-    p = _cli(
-        "run", str(scripted_log), "--out", str(out), "--quiet", "--set", "friction.mode.margin=2.0"
-    )
+    # Rerun (metrics-only archive: the report is built by `ccr-replay report` below).
+    p = _cli("run", str(scripted_log), "--out", str(out), "--quiet",
+             "--set", "friction.mode.margin=2.0", "--set", "pipeline.report=false")
     so, err = p.communicate(timeout=300)
     assert p.returncode == 0, err
     assert "ccr-replay run:" in so and "real time" in so
