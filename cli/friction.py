@@ -147,7 +147,9 @@ def register(app: typer.Typer) -> None:
         print(f"hand:       mu_h = {_fmt(result['mu_hand_final'])} ({trusted})"
               + (f", true {_fmt(result['mu_hand_true'])}" if result["scored"] else ""))
         poly = result["ground_polygon"]
-        print(f"ground:     {'prior only' if poly is None else f'{len(poly)}-gon hull'}, "
+        dropped = (" (set-up cone dropped at the first wall primitive)"
+                   if result["ground_setup_discarded"] else "")
+        print(f"ground:     {'prior only' if poly is None else f'{len(poly)}-gon hull'}{dropped}, "
               f"{result['ground_rebuilds']} rebuilds"
               + (f", {_fmt(result['ground_cone_contained'], '.1%')} inside the true cone"
                  if result["scored"] and result["ground_cone_contained"] is not None else ""))
@@ -161,6 +163,10 @@ def register(app: typer.Typer) -> None:
                 print(f"walls:      precision {_fmt(wd['precision'])}, recall "
                       f"{_fmt(wd['recall'])} ({wd['n_true']} true, {wd['n_estimated']} "
                       "estimated samples)")
+            wt = result.get("wall_detection_touching")
+            if wt is not None:
+                print(f"walls:      vs geometric contact (loaded or not): precision "
+                      f"{_fmt(wt['precision'])}, recall {_fmt(wt['recall'])}")
         else:
             print("scores:     no oracle in this log: not scored")
         if out is not None:

@@ -60,6 +60,8 @@ class FrictionRun:
     final: the last estimate.
     stages: the App. A intermediates rebuilt on the final ground-filter state.
     polygons: (t [s], ground polygon (k, 2) [N]) at every successful rebuild.
+    setup_discarded: the set-up's ground cone was dropped because the first primitive was a
+        wall primitive (`FrictionParams.provisional_setup`).
     """
 
     params: FrictionParams
@@ -67,6 +69,7 @@ class FrictionRun:
     final: FrictionEstimate
     stages: HullStages
     polygons: list[tuple[float, NDArray[np.float64]]] = field(default_factory=list)
+    setup_discarded: bool = False
 
 
 def _column(df: pd.DataFrame, name: str, what: str) -> NDArray[np.float64]:
@@ -152,7 +155,8 @@ def replay_friction(
     ts["ground_n_edges"] = ts["ground_n_edges"].astype(np.int64)
     for c in ("hand_mode", "ground_mode"):
         ts[c] = ts[c].astype(str)
-    return FrictionRun(params, ts, est.estimate, est.ground.stages(), polygons)
+    return FrictionRun(params, ts, est.estimate, est.ground.stages(), polygons,
+                       est.setup_discarded)
 
 
 def replay_log(planar: Any, params: FrictionParams | None = None) -> FrictionRun:

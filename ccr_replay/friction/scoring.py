@@ -202,6 +202,7 @@ def friction_summary(run: FrictionRun, oracle: pd.DataFrame | None = None) -> di
             "from_prior": list(g.from_prior),
         },
         "ground_rebuilds": len(run.polygons),
+        "ground_setup_discarded": bool(run.setup_discarded),
         "mode_fractions": {
             c: {k: float(v) for k, v in ts[f"{c}_mode"].value_counts(normalize=True).items()}
             for c in ("hand", "ground")
