@@ -6,11 +6,14 @@ increase-only low-pass filter of eq. (A.3) with the reference implementation's l
 (DESIGN §6, facts from the thesis authors' public code):
 
 - during the first `warmup_samples` samples (29) the boundary is reset to min(0, running mean of
-  q) before the update, the sample itself included;
+  q) before the update, the sample itself included (the mean as the sequential running sum
+  divided by n);
 - then, if q > b_j: b_j += min(α (q − b_j), Δ_max) with Δ_max = (max q − min q)/min(n, ratio),
   where max/min/mean run over all n samples so far (this one included).
 
-Only O(m) numbers are kept, whatever the number of samples (constant memory).
+Only O(m) numbers are kept, whatever the number of samples (constant memory). The per-point
+(`add`) and batched (`add_many`) feeds evaluate the same float operations in the same order and
+give bit-identical boundaries.
 
 The polygon is rebuilt on request (`build`): the half-planes n̂_j·p ≤ b_j are intersected by a
 linear-time walk over the angle-sorted normals (the "internal polygon" V_0..V_{N−1}); the "star"
@@ -108,9 +111,10 @@ class BoundaryFilter:
     bit-identical boundaries.
     """
 
-    #: default `update_many` chunk: measured fastest for both the friction (64 directions,
-    #: α = 0.05, 200-point batches) and the vision (16 directions, α = 0.9, ~470 points per
-    #: frame) streams; see `benchmarks/bench_friction.py`.
+    #: default `update_many` chunk (`benchmarks/bench_friction.py` measures 32–512): for the
+    #: vision feed (16 directions, α = 0.9, ~470 points per frame) 64 is about 2× faster than
+    #: 512; for the friction batches (64 directions, α = 0.05, 200 points) it is within ~10% of
+    #: the best (256–512), a fraction of a µs per point.
     DEFAULT_CHUNK = 64
 
     def __init__(self, n_channels: int, alpha: float, step_ratio: int, warmup_samples: int):
