@@ -44,9 +44,11 @@ from ccr_replay.metrics import (
     associate_labels,
     associate_scalar,
     associate_se2,
+    commanded_motions,
     error_stats,
     nearest_vertex_error,
     score_source,
+    summarise_motions,
 )
 from ccr_replay.report import ARCHIVE_SCHEMA, Archive, atomic_directory, build_report, jsonable
 
@@ -892,6 +894,7 @@ def run_pipeline(
     # ---- metrics ----------------------------------------------------------------------------
     tm = time.perf_counter()
     metrics = _metrics(ts, outputs, oracle, t_ref)
+    metrics["control"] = _control_metrics(ts, metrics.get("truth"), cmd_events, t_ref)
     _clock("metrics", time.perf_counter() - tm)
 
     commands = _command_intervals(cmd_events, t_ref, float(ts["t"].iloc[-1]))
@@ -1016,9 +1019,22 @@ def _command_intervals(events: list[Any], t_ref: float, t_end: float) -> list[di
             out.append(rec)
         elif e.event == "stop" and int(e.index) in open_:
             open_.pop(int(e.index))["t_stop"] = float(e.t) - t_ref
-    for rec in open_.values():
+    for rec in open_.values():  # still running when the log ends
         rec["t_stop"] = t_end
+        rec["truncated"] = True
     return out
+
+
+def _control_metrics(ts: pd.DataFrame, truth: str | None, events: list[Any],
+                     t_ref: float) -> dict[str, Any]:
+    """Fig. 5-5 summary: realised/commanded ratios of the commanded motions on the truth."""
+    if truth is None or not events or not len(ts):
+        return {}
+    commands = _command_intervals(events, t_ref, float(ts["t"].iloc[-1]))
+    traces = {q: ts[f"{truth}_{q}"].to_numpy(float) for q in ("theta_o", "s_hand", "s_ground")
+              if f"{truth}_{q}" in ts.columns}
+    return jsonable(summarise_motions(commanded_motions(ts["t"].to_numpy(float), traces,
+                                                        commands)))
 
 
 # Polygon vertex errors count only while the hand presses on the object (DESIGN §9).

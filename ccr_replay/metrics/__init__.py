@@ -18,12 +18,14 @@ from ccr_replay.metrics.confusion import (
     Confusion,
     confusion,
 )
+from ccr_replay.metrics.control import COMMANDED, commanded_motions, summarise_motions
 from ccr_replay.metrics.errors import MetricsError
 from ccr_replay.metrics.geometry import nearest_vertex_error
 from ccr_replay.metrics.scoring import CONTACTS, CONTINUOUS_QUANTITIES, score_source
 from ccr_replay.metrics.stats import ErrorStats, error_stats
 
 __all__ = [
+    "COMMANDED",
     "CONTACTS",
     "CONTACT_GEOMETRIES",
     "CONTACT_MODES",
@@ -36,10 +38,12 @@ __all__ = [
     "associate_labels",
     "associate_scalar",
     "associate_se2",
+    "commanded_motions",
     "confusion",
     "error_stats",
     "estimate_clock_offset",
     "nearest_vertex_error",
     "score_source",
+    "summarise_motions",
     "wrap_angle",
 ]

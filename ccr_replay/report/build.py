@@ -186,6 +186,41 @@ def _traces_section(arc: Archive) -> Section:
     return sec
 
 
+def _control_section(arc: Archive) -> Section:
+    from ccr_replay.metrics import commanded_motions
+
+    ts, res = arc.timeseries, arc.results
+    sec = Section("control", "Commanded motions (Fig. 5-5)",
+                  "Control error (target − truth) during each primitive that commanded Δθ_o, "
+                  "Δs_h or Δs_g, and how much of each commanded increment was realised.")
+    commands = res.get("commands") or []
+    truth = _truth_source(list(ts.columns))
+    if not commands:
+        sec.missing.append("no commands (/ccr/command) in this log")
+        return sec
+    if truth is None:
+        sec.missing.append("no truth (camera ground truth or oracle) to measure motions on")
+        return sec
+    traces = {q: ts[f"{truth}_{q}"].to_numpy(float) for q in ("theta_o", "s_hand", "s_ground")
+              if f"{truth}_{q}" in ts.columns}
+    motions = commanded_motions(ts["t"].to_numpy(float), traces, commands)
+    fig = figs.control_figure(motions)
+    if fig is None:
+        sec.missing.append(f"no commanded motion with {figs.source_name(truth)} at both ends")
+        return sec
+    sec.figures.append(("control", fig))
+    summ = (res.get("metrics") or {}).get("control") or {}
+    units = {"theta_o": ("deg", 180.0 / np.pi), "s_hand": ("mm", 1e3), "s_ground": ("mm", 1e3)}
+    rows = [[f"{q} [{units[q][0]}]", _fmt(v.get("n")), _fmt(v.get("ratio_median")),
+             _fmt(v.get("ratio_mean")), _fmt(v.get("final_error_median"), scale=units[q][1])]
+            for q, v in summ.items() if q in units]
+    if rows:
+        sec.tables.append(Table(f"Realised / commanded ({figs.source_name(truth)})",
+                                ["quantity", "motions", "median ratio", "mean ratio",
+                                 "median |final error|"], rows))
+    return sec
+
+
 def _optional_module(name: str) -> Any | None:
     try:
         return importlib.import_module(f"ccr_replay.report.{name}")
@@ -395,6 +430,7 @@ def build_sections(arc: Archive) -> list[Section]:
     return [
         _summary_section(arc.results),
         _traces_section(arc),
+        _control_section(arc),
         _friction_section(arc),
         _timeline_section(arc),
         _confusion_section(arc),

@@ -21,6 +21,7 @@ __all__ = [
     "GEOMETRY_COLOURS",
     "MODE_COLOURS",
     "confusion_figure",
+    "control_figure",
     "error_boxplot_figure",
     "frames_figure",
     "gt_accuracy_figure",
@@ -290,6 +291,40 @@ def error_boxplot_figure(
         ax.set_ylabel("|error| " + label.split(" ")[1], fontsize=8)
         ax.set_title(label.split(" ")[0], fontsize=9)
         ax.grid(alpha=0.3, axis="y")
+    return fig
+
+
+def control_figure(motions: Sequence[dict[str, Any]]) -> Figure | None:
+    """Fig. 5-5: (a) control error q0 + Δq − q(t) during each commanded motion, per quantity;
+    (b) histogram of realised / commanded increments (1 = fully realised, dashed blue)."""
+    qs = [q for q in _TRACE_QUANTITIES if any(m["quantity"] == q[0] for m in motions)]
+    if not qs:
+        return None
+    fig = Figure(figsize=(10.0, 1.9 * len(qs) + 0.8))
+    gs = fig.add_gridspec(len(qs), 2, width_ratios=(2.2, 1.0))
+    _fixed_layout(fig, 0.85, 0.2, 0.45, 0.55, hspace=0.15, wspace=0.3)
+    ax0 = None
+    for k, (q, label, scale, _) in enumerate(qs):
+        ax = fig.add_subplot(gs[k, 0], sharex=ax0)
+        ax0 = ax0 or ax
+        for m in motions:
+            if m["quantity"] == q:
+                ax.plot(m["error_t"], np.asarray(m["error"]) * scale, color=GT_COLOUR, lw=0.9)
+        ax.axhline(0.0, color="0.6", lw=0.6)
+        ax.set_ylabel("error " + label, fontsize=8)
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.set_title("(a) control error during commanded motions", fontsize=9)
+        if k == len(qs) - 1:
+            ax.set_xlabel("t [s]")
+    axh = fig.add_subplot(gs[:, 1])
+    ratios = np.array([m["ratio"] for m in motions], dtype=float)
+    ratios = ratios[np.isfinite(ratios)]
+    axh.hist(np.clip(ratios, -0.5, 2.0), bins=np.linspace(-0.5, 2.0, 26), color="0.45")
+    axh.axvline(1.0, color="#1f5fbf", ls="--", lw=1.4)
+    axh.set_xlabel("realised / commanded (clipped to [−0.5, 2])", fontsize=8)
+    axh.set_ylabel("motions")
+    axh.set_title(f"(b) {len(ratios)} commanded motions", fontsize=9)
     return fig
 
 

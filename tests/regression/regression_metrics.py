@@ -16,7 +16,8 @@ handful of samples that sit on a classification threshold. Hence:
 - rates in [0, 1] (accuracy, conservative rate, recall, detection rate): ±0.02;
 - position errors [m] (rmse, p95 of s_hand, s_ground): 5 % + 0.1 mm;
 - angle errors [rad] (theta_o): 5 % + 2e-4 rad (0.011°);
-- friction coefficients: ±0.005 (the filter moves μ by ~1e-3 per rebuild near convergence).
+- friction coefficients: ±0.005 (the filter moves μ by ~1e-3 per rebuild near convergence);
+- realised/commanded ratios (Fig. 5-5): ±0.02; final control errors: 5 % + 2e-4 (rad or m).
 
 Anything larger is a behaviour change, which is what the suite is for.
 """
@@ -87,7 +88,7 @@ def select_metrics(results: Mapping[str, Any]) -> dict[str, float | None]:
         if isinstance(v, bool) or not (v is None or isinstance(v, int | float)):
             continue
         score = k.startswith("scores.") and (k.endswith(_KEEP_SUFFIX) or ".recall." in k)
-        if score or k.startswith(("friction.", "ground_truth.")):
+        if score or k.startswith(("friction.", "ground_truth.", "control.")):
             keep[k] = v
     for name, st in (results.get("stages") or {}).items():
         keep[f"stages.{name}.ok"] = 1.0 if st.get("status") == "ok" else 0.0
@@ -104,6 +105,10 @@ def tolerance(key: str, golden: float) -> float:
         return 0.02
     if key.startswith("friction."):
         return 0.005
+    if key.startswith("control."):
+        if leaf.startswith("ratio"):
+            return 0.02
+        return 0.05 * abs(golden) + 2e-4  # final control error [rad or m]
     if leaf in ("rmse", "p95"):
         atol = 2e-4 if ".theta_o." in key else 1e-4
         return 0.05 * abs(golden) + atol
