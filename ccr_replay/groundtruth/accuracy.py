@@ -105,3 +105,38 @@ def gt_accuracy(
     out["label_agreement"] = agreement
     out["label_frames"] = counted
     return out
+
+
+def true_extrinsics(oracle: pd.DataFrame, T_P_pose_frame: np.ndarray) -> np.ndarray | None:
+    """The oracle's true T_P←camera_optical (columns `camera_in_base_{x,y,z,qx,qy,qz,qw}`,
+    the camera pose in the pose frame `base`), or None when absent / the scene has no camera."""
+    from ccr_replay.groundtruth.recorded import quaternion_to_rotation
+
+    cols = [f"camera_in_base_{k}" for k in ("x", "y", "z", "qx", "qy", "qz", "qw")]
+    if oracle is None or len(oracle) == 0 or not set(cols) <= set(oracle.columns):
+        return None
+    v = oracle[cols].iloc[0].to_numpy(float)
+    if not np.all(np.isfinite(v)) or (np.allclose(v[:3], 0) and np.allclose(v[3:6], 0)):
+        return None
+    T = np.eye(4)
+    T[:3, :3] = quaternion_to_rotation(v[3:])
+    T[:3, 3] = v[:3]
+    return np.asarray(T_P_pose_frame, float) @ T
+
+
+def extrinsics_error(T: np.ndarray, T_true: np.ndarray, camera: Any, z: float
+                     ) -> dict[str, float]:
+    """How far extrinsics T are from the truth: translation [mm], rotation [deg], and the mean
+    displacement [mm] on the plane z_P = z of a 7x5 grid of image points back-projected with
+    T vs T_true (what matters for the GT)."""
+    from ccr_replay.groundtruth.planar_pose import intersect_plane
+
+    dR = T[:3, :3].T @ T_true[:3, :3]
+    ang = float(np.degrees(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1.0, 1.0))))
+    u, v = np.meshgrid(np.linspace(0.1, 0.9, 7) * camera.width,
+                       np.linspace(0.1, 0.9, 5) * camera.height)
+    px = np.column_stack([u.ravel(), v.ravel()])
+    d = intersect_plane(camera, T, px, z) - intersect_plane(camera, T_true, px, z)
+    return {"translation_mm": float(1000 * np.linalg.norm(T[:3, 3] - T_true[:3, 3])),
+            "rotation_deg": ang,
+            "plane_mm": float(1000 * np.nanmean(np.linalg.norm(d, axis=1)))}

@@ -52,6 +52,11 @@ class CalibrationParams:
         ransac_px: RANSAC inlier threshold [px] (corner noise ≈ 0.1 px; 2 px tolerates the
             hand-pose noise of ~0.1 mm ≈ 0.1 px and small time-sync errors).
         min_frames: fewer palm-tag frames than this is an error.
+        corner_sigma_px: corner noise of the MAP refinement [px] (detector ~0.15 px and hand
+            pose ~0.1 mm ≈ 0.1 px, measured on the fixtures: residual median 0.16 px).
+        prior_rotation_deg, prior_translation_m: σ of the prior on the deviation from the
+            initial (/tf_static) extrinsics, a typical hand–eye calibration's accuracy; 0 turns
+            the prior off (pure reprojection fit). Without an initial guess there is no prior.
         hand_max_gap: longest hand-pose interval interpolated over [s].
     """
 
@@ -62,6 +67,9 @@ class CalibrationParams:
     ransac_px: float = 2.0
     min_frames: int = 8
     hand_max_gap: float = 0.05
+    corner_sigma_px: float = 0.2
+    prior_rotation_deg: float = 0.5
+    prior_translation_m: float = 0.005
 
 
 @dataclass(frozen=True)
@@ -192,6 +200,10 @@ def calibrate_extrinsics(
             f"(RANSAC threshold {p.ransac_px} px)"
         )
     _, k, rvec, tvec, inl = best
+    if initial_T_P_cam is not None and p.prior_rotation_deg > 0 and p.prior_translation_m > 0:
+        o = np.roll(obj, k, axis=1).reshape(-1, 3)
+        rvec, tvec = _map_refine(o[inl], img.reshape(-1, 2)[inl], camera, dist, rvec, tvec,
+                                 invert_transform(np.asarray(initial_T_P_cam, float)), p)
     R, _ = cv2.Rodrigues(rvec)
     T_cam_P = np.eye(4)
     T_cam_P[:3, :3] = R
@@ -209,6 +221,32 @@ def calibrate_extrinsics(
         inlier_corners=len(inl), residual_px=_stats(px[inl]), residual_mm=_stats(mm[inl]),
         initial_residual_px=init_px, initial_residual_mm=init_mm,
     )
+
+
+def _map_refine(obj: np.ndarray, img: np.ndarray, camera: CameraModel, dist: np.ndarray,
+                rvec: np.ndarray, tvec: np.ndarray, T0_cam_P: np.ndarray,
+                p: CalibrationParams) -> tuple[np.ndarray, np.ndarray]:
+    """MAP refinement: reprojection residuals (σ = `corner_sigma_px`) plus a Gaussian prior
+    on the deviation from the initial extrinsics. A palm tag moving in one plane pins down the
+    plane-to-image mapping but leaves a weakly observed direction (tilt vs. translation along
+    the plane); the prior keeps that direction at the initial value instead of letting noise
+    choose it."""
+    from scipy.optimize import least_squares
+
+    r0, _ = cv2.Rodrigues(T0_cam_P[:3, :3])
+    r0 = r0.ravel()
+    t0 = T0_cam_P[:3, 3]
+    sr = np.radians(p.prior_rotation_deg)
+    st = p.prior_translation_m
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        proj, _ = cv2.projectPoints(obj, x[:3], x[3:], camera.K, dist)
+        rep = (proj.reshape(-1, 2) - img).ravel() / p.corner_sigma_px
+        return np.concatenate([rep, (x[:3] - r0) / sr, (x[3:] - t0) / st])
+
+    x0 = np.concatenate([np.asarray(rvec, float).ravel(), np.asarray(tvec, float).ravel()])
+    sol = least_squares(residuals, x0, method="lm")
+    return sol.x[:3].reshape(3, 1), sol.x[3:].reshape(3, 1)
 
 
 def rotation_to_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:

@@ -48,9 +48,16 @@ def quaternion_to_rotation(q: Sequence[float]) -> np.ndarray:
     ])
 
 
-def detections_from_recorded(tags: Sequence[RecordedTag], camera: CameraModel
-                             ) -> list[TagDetection]:
-    """Project recorded tag poses to corner detections (tags behind the camera are dropped)."""
+def detections_from_recorded(tags: Sequence[RecordedTag], camera: CameraModel,
+                             corner_frame: str = "official") -> list[TagDetection]:
+    """Project recorded tag poses to corner detections (tags behind the camera are dropped).
+
+    The recorded poses are in the official tag frame; with `corner_frame="opencv-texture"`
+    the corners are re-indexed to that frame (see `detection`), like the detectors do.
+    """
+    from ccr_replay.groundtruth.detection import opencv_rotation_steps
+
+    roll = 0 if corner_frame == "official" else -opencv_rotation_steps()
     out = []
     for tag in tags:
         R = quaternion_to_rotation(tag.orientation)
@@ -58,5 +65,6 @@ def detections_from_recorded(tags: Sequence[RecordedTag], camera: CameraModel
         pts = np.column_stack([layout, np.zeros(4)]) @ R.T + np.asarray(tag.position, float)
         if np.any(pts[:, 2] <= 0) or not np.all(np.isfinite(pts)):
             continue
-        out.append(TagDetection(int(tag.tag_id), camera.project(pts), "recorded"))
+        corners = np.roll(camera.project(pts), roll, axis=0)
+        out.append(TagDetection(int(tag.tag_id), corners, "recorded"))
     return out

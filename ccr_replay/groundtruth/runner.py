@@ -20,7 +20,12 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ccr_replay.groundtruth.accuracy import gt_accuracy, stats
+from ccr_replay.groundtruth.accuracy import (
+    extrinsics_error,
+    gt_accuracy,
+    stats,
+    true_extrinsics,
+)
 from ccr_replay.groundtruth.cache import DetectionCache, LogDetectionCache
 from ccr_replay.groundtruth.camera import CameraModel
 from ccr_replay.groundtruth.detection import DetectorParams, TagDetection, make_detector
@@ -69,6 +74,7 @@ class GroundTruthRun:
     detection_calls: int = 0
     cache_hits: int = 0
     timings: dict[str, float] = field(default_factory=dict)
+    extrinsics_error: dict[str, float] | None = None
 
     def summary(self) -> dict[str, Any]:
         """The JSON report (keys of issue 6 plus provenance)."""
@@ -89,6 +95,7 @@ class GroundTruthRun:
             "label_frames": acc.get("label_frames"),
             "transition_window_s": acc.get("transition_window_s"),
             "backend_corner_disagreement_px": self.backend_corner_disagreement_px,
+            "extrinsics_error": self.extrinsics_error,
             "detection_calls": self.detection_calls,
             "cache_hits": self.cache_hits,
             "timings_s": self.timings,
@@ -197,7 +204,7 @@ def pick_shape(frames: list[FrameDetections], exclude_ids: tuple[int, ...] = (10
     return None
 
 
-def _recorded_frames(log: Any, camera: CameraModel) -> list[FrameDetections]:
+def _recorded_frames(log: Any, camera: CameraModel, corner_frame: str) -> list[FrameDetections]:
     reader = getattr(log, "tag_detections", None)
     if reader is None:
         raise GroundTruthError(
@@ -205,10 +212,17 @@ def _recorded_frames(log: Any, camera: CameraModel) -> list[FrameDetections]:
             "(ccr_replay.io has no apriltag_ros AprilTagDetectionArray support yet); "
             "use --detections redetect"
         )
+    if log.topic("tag_detections") is None:
+        raise GroundTruthError(
+            f"{getattr(log, 'path', 'log')}: no recorded tag detections (profile "
+            f"'{log.profile.name}' topic '{log.profile.topic('tag_detections')}' absent); "
+            "use --detections redetect"
+        )
     out = []
     for k, (t, tags) in enumerate(reader()):
         rec = [RecordedTag(int(g[0]), float(g[1]), tuple(g[2]), tuple(g[3])) for g in tags]
-        out.append(FrameDetections(k, float(t), detections_from_recorded(rec, camera)))
+        out.append(FrameDetections(k, float(t),
+                                   detections_from_recorded(rec, camera, corner_frame)))
     return out
 
 
@@ -249,7 +263,7 @@ def run_groundtruth(
     calls = hits = 0
     if camera is not None:
         if detections == "recorded":
-            frames = _recorded_frames(log, camera)
+            frames = _recorded_frames(log, camera, p.detector.corner_frame)
         else:
             view = cross_view = None
             other = "pupil" if p.detector.backend == "opencv" else "opencv"
@@ -305,8 +319,13 @@ def run_groundtruth(
     t2 = time.perf_counter()
     oracle = log.oracle()
     accuracy = None
+    ext_err = None
     if oracle is not None and len(oracle) and len(result.table):
         accuracy = gt_accuracy(result.table, oracle)
+    if oracle is not None and camera is not None and T is not None:
+        T_true = true_extrinsics(oracle, log.plane_from_pose_frame())
+        if T_true is not None:
+            ext_err = extrinsics_error(T, T_true, camera, p.tag_plane_z)
     timings["accuracy"] = time.perf_counter() - t2
     return GroundTruthRun(
         result=result,
@@ -319,6 +338,7 @@ def run_groundtruth(
         detection_calls=calls,
         cache_hits=hits,
         timings=timings,
+        extrinsics_error=ext_err,
     )
 
 
@@ -338,6 +358,8 @@ class CalibrationRun:
     initial_extrinsics: np.ndarray | None
     accuracy_initial: dict[str, Any] | None
     accuracy_calibrated: dict[str, Any] | None
+    extrinsics_error_initial: dict[str, float] | None = None
+    extrinsics_error_calibrated: dict[str, float] | None = None
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (residuals in px and mm; extrinsics as translation/quaternion)."""
@@ -364,6 +386,8 @@ class CalibrationRun:
                                 "rotation": list(rotation_to_quaternion(T[:3, :3]))},
             "gt_error_initial": pick(self.accuracy_initial),
             "gt_error_calibrated": pick(self.accuracy_calibrated),
+            "extrinsics_error_initial": self.extrinsics_error_initial,
+            "extrinsics_error_calibrated": self.extrinsics_error_calibrated,
         }
 
 
@@ -403,7 +427,15 @@ def run_calibration(
                                   hp[["x_h", "y_h", "theta_h"]].to_numpy(float), camera,
                                   T0, cp)
     acc0 = acc1 = None
-    if evaluate and log.oracle() is not None:
+    e0 = e1 = None
+    oracle = log.oracle() if evaluate else None
+    if oracle is not None:
+        T_true = true_extrinsics(oracle, log.plane_from_pose_frame())
+        if T_true is not None:
+            e1 = extrinsics_error(result.T_P_cam, T_true, camera, cp.tag_z)
+            if T0 is not None:
+                e0 = extrinsics_error(T0, T_true, camera, cp.tag_z)
+    if oracle is not None:
         try:
             if T0 is not None:
                 acc0 = run_groundtruth(log, params=p, cache=cache, T_P_cam=T0,
@@ -412,4 +444,4 @@ def run_calibration(
                                    cross_check_every=0).accuracy
         except GroundTruthError:
             pass  # no object tag: the calibration itself is still valid
-    return CalibrationRun(result, T0, acc0, acc1)
+    return CalibrationRun(result, T0, acc0, acc1, e0, e1)

@@ -163,16 +163,88 @@ def test_bad_input_is_one_line_exit_2(cache_dir, tmp_path):
     assert r.returncode == 2 and "bad.toml" in r.stderr
 
 
-def test_recorded_detections_unavailable_is_a_clear_error(cache_dir):
-    with open_log(FIXTURE) as log:
-        if hasattr(log, "tag_detections"):  # io support landed: recorded must then work
-            run = run_groundtruth(log, detections="recorded")
-            assert run.detections_source == "recorded"
-            return
-        from ccr_replay.groundtruth import GroundTruthError
+def test_recorded_detections_absent_is_a_clear_error():
+    from ccr_replay.groundtruth import GroundTruthError
 
-        with pytest.raises(GroundTruthError, match="--detections redetect"):
-            run_groundtruth(log, detections="recorded")
+    with open_log(FIXTURE) as log, pytest.raises(GroundTruthError, match="redetect"):
+        run_groundtruth(log, detections="recorded")
+
+
+def _recorded_log(path: Path, poses: np.ndarray) -> None:
+    """An MCAP with hand pose, wrench, camera info, /tf_static and apriltag_ros detections of
+    the square's tag at the given object poses (tag pose in the camera optical frame)."""
+    from ccr_replay.groundtruth.calibration import rotation_to_quaternion
+    from ccr_replay.groundtruth.synthetic import default_camera, default_extrinsics
+    from ccr_replay.io import LogWriter, typestore
+    from ccr_replay.model import compose
+    from ccr_replay.shapes import load_shape
+    from ccr_replay.sim.messages import camera_info_msg, pose_msg, tf_static_msg, wrench_msg
+
+    ts = typestore().types
+    cam = default_camera()
+    T_P_cam = default_extrinsics()
+    R_BP = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])  # base ← P
+    shape = load_shape("square")
+    K = cam.K
+    fields = {"width": 640, "height": 480, "distortion_model": "plumb_bob", "d": np.zeros(5),
+              "k": K.ravel(), "r": np.eye(3).ravel(),
+              "p": np.hstack([K, np.zeros((3, 1))]).ravel()}
+    with LogWriter(path, "mcap") as w:
+        w.write("/tf_static", "tf2_msgs/msg/TFMessage", 0, tf_static_msg(
+            0, (R_BP @ T_P_cam[:3, 3], rotation_to_quaternion(R_BP @ T_P_cam[:3, :3]))))
+        for k in range(200):
+            ns = k * 5_000_000
+            w.write("/ccr/ee_pose", "geometry_msgs/msg/PoseStamped", ns,
+                    pose_msg(ns, (0.0, 0.2, 0.0)))
+            w.write("/ccr/ft_wrench", "geometry_msgs/msg/WrenchStamped", ns,
+                    wrench_msg(ns, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+        H = ts["std_msgs/msg/Header"]
+        Time = ts["builtin_interfaces/msg/Time"]
+        for k, pose in enumerate(poses):
+            ns = k * 33_333_333
+            hdr = H(stamp=Time(sec=ns // 10**9, nanosec=ns % 10**9), frame_id="camera_optical")
+            w.write("/ccr/camera/camera_info", "sensor_msgs/msg/CameraInfo", ns,
+                    camera_info_msg(ns, fields))
+            tag = compose(pose, np.asarray(shape.tag_pose))
+            T_P_tag = np.eye(4)
+            c, s_ = np.cos(tag[2]), np.sin(tag[2])
+            T_P_tag[:3, :3] = [[c, -s_, 0], [s_, c, 0], [0, 0, 1]]
+            T_P_tag[:3, 3] = (tag[0], tag[1], 0.0308)
+            T_cam_tag = np.linalg.inv(T_P_cam) @ T_P_tag
+            q = rotation_to_quaternion(T_cam_tag[:3, :3])
+            P = ts["geometry_msgs/msg/Pose"](
+                position=ts["geometry_msgs/msg/Point"](*T_cam_tag[:3, 3]),
+                orientation=ts["geometry_msgs/msg/Quaternion"](*q))
+            pwc = ts["geometry_msgs/msg/PoseWithCovarianceStamped"](
+                header=hdr, pose=ts["geometry_msgs/msg/PoseWithCovariance"](
+                    pose=P, covariance=np.zeros(36)))
+            det = ts["apriltag_ros/msg/AprilTagDetection"](
+                id=np.array([shape.tag_id], np.int32), size=np.array([shape.tag_size]),
+                pose=pwc)
+            w.write("/tag_detections", "apriltag_ros/msg/AprilTagDetectionArray", ns,
+                    ts["apriltag_ros/msg/AprilTagDetectionArray"](header=hdr, detections=[det]))
+
+
+def test_recorded_apriltag_ros_detections_give_the_object_pose(tmp_path):
+    import dataclasses
+
+    t = np.arange(30) / 30.0
+    poses = np.column_stack([0.01 * t, np.full(30, 0.045), 0.1 * t])
+    log_path = tmp_path / "recorded.mcap"
+    _recorded_log(log_path, poses)
+    prof = load_profile("sim")
+    prof = dataclasses.replace(prof, topics=dataclasses.replace(
+        prof.topics, tag_detections="/tag_detections"))
+    # apriltag_ros poses are in the official tag frame: read them as such
+    params = GroundTruthParams(detector=DetectorParams(corner_frame="official"))
+    with open_log(log_path, profile=prof) as log:
+        run = run_groundtruth(log, params=params, detections="recorded")
+    tab = run.result.table
+    assert run.summary()["detections"] == "recorded" and run.result.counts["ok"] == 30
+    assert run.shape == "square"
+    # exact recorded poses → exact object poses (up to the smoother's start bias, ~1e-6)
+    assert np.allclose(tab[["x_o", "y_o"]].to_numpy(), poses[:, :2], atol=2e-5)
+    assert np.allclose(tab["theta_o"], poses[:, 2], atol=2e-4)
 
 
 def test_log_without_camera_is_counted_not_an_error(cache_dir, tmp_path):
