@@ -303,15 +303,14 @@ class PlanarLog:
         return make_transform(w.sensor_in_tcp.translation, w.sensor_in_tcp.rotation)
 
     def camera_in_plane(self) -> np.ndarray | None:
-        """`T_P←camera_optical` (4×4) from the static TF chain, else the profile's
-        (`camera.use_profile_extrinsics`), else None."""
+        """`T_P←camera_optical` (4×4): the profile's `camera.plane_to_camera` when the profile
+        sets `camera.use_profile_extrinsics` (a calibration override, e.g. written by
+        `ccr-replay calibrate`, takes precedence over the log), else the static TF chain, else
+        None."""
         cam = self.profile.camera
-        T = self.static_tf().lookup(self.profile.plane.frame, cam.optical_frame)
-        if T is not None:
-            return T
         if cam.use_profile_extrinsics:
             return make_transform(cam.plane_to_camera.translation, cam.plane_to_camera.rotation)
-        return None
+        return self.static_tf().lookup(self.profile.plane.frame, cam.optical_frame)
 
     # -- signals ---------------------------------------------------------------------------
     def _require(self, role: str) -> str:

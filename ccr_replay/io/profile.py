@@ -132,7 +132,8 @@ class WrenchConfig:
 @dataclass(frozen=True)
 class CameraConfig:
     """Camera extrinsics: `optical_frame` in `/tf_static`; `plane_to_camera` (`T_P←optical`)
-    is used when `/tf_static` cannot give it and `use_profile_extrinsics` is true."""
+    replaces the log's `/tf_static` camera when `use_profile_extrinsics` is true (a calibration
+    override such as the profile `ccr-replay calibrate` writes)."""
 
     optical_frame: str = "camera_optical"
     use_profile_extrinsics: bool = False

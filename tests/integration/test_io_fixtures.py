@@ -74,3 +74,21 @@ def test_oracle_true_camera_is_near_the_calibrated_tf_static_one(name, fmt):
     angle_deg = np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0)))
     assert 1e-5 < offset_m < 0.005
     assert 0.01 < angle_deg < 1.0
+
+
+def test_profile_extrinsics_override_the_logged_tf_static(tmp_path):
+    # A calibration override (`[camera] use_profile_extrinsics = true`, as `ccr-replay
+    # calibrate` writes it) must replace the log's own /tf_static camera pose.
+    profile = tmp_path / "calibrated.toml"
+    profile.write_text(
+        'name = "sim_calibrated"\n[camera]\nuse_profile_extrinsics = true\n'
+        "plane_to_camera = { translation = [0.1, 0.2, 0.6], rotation = [0, 0, 0, 1] }\n"
+    )
+    log_path = FIXTURES / "triangle_mixed_short.mcap"
+    with open_log(log_path) as log:
+        T_logged = log.camera_in_plane()
+    with open_log(log_path, profile=profile) as log:
+        T_override = log.camera_in_plane()
+    np.testing.assert_allclose(T_override[:3, 3], [0.1, 0.2, 0.6])
+    np.testing.assert_allclose(T_override[:3, :3], np.eye(3))
+    assert np.linalg.norm(T_logged[:3, 3] - T_override[:3, 3]) > 0.05
