@@ -27,7 +27,6 @@ from scipy.spatial import ConvexHull
 
 from ccr_replay.friction import FrictionEstimator, FrictionParams, WrenchSample
 from ccr_replay.model.hull import (
-    BoundaryFilter,
     HullParams,
     OnlineHullEstimator,
     exact_hull,
@@ -172,8 +171,9 @@ def main() -> None:
         if chunk == 512:
             base = (t_fr, t_vi)
         print(f"  {chunk:>6} {t_fr * 1e6:18.2f} {t_vi * 1e3:16.3f}"
-              + ("   (default)" if chunk == BoundaryFilter.DEFAULT_CHUNK else ""))
-    d_fr, d_vi = rows[BoundaryFilter.DEFAULT_CHUNK]
+              + {64: "   (default for 16 directions)", 256: "   (default for 64 directions)"}
+              .get(chunk, ""))
+    d_fr, d_vi = rows[4 * 64][0], rows[4 * 16][1]  # BoundaryFilter.CHUNK_PER_CHANNEL × m
     print(f"  default / chunk 512 (the old default): friction {d_fr / base[0]:.2f}, "
           f"vision {d_vi / base[1]:.2f}")
     vis = [OnlineHullEstimator(HullParams.vision()) for _ in frames]

@@ -111,11 +111,11 @@ class BoundaryFilter:
     bit-identical boundaries.
     """
 
-    #: default `update_many` chunk (`benchmarks/bench_friction.py` measures 32–512): for the
-    #: vision feed (16 directions, α = 0.9, ~470 points per frame) 64 is about 2× faster than
-    #: 512; for the friction batches (64 directions, α = 0.05, 200 points) it is within ~10% of
-    #: the best (256–512), a fraction of a µs per point.
-    DEFAULT_CHUNK = 64
+    #: default `update_many` chunk per channel: chunk = 4 × channels (`benchmarks/
+    #: bench_friction.py` measures 32–512): the vision feed (16 directions, α = 0.9, ~470
+    #: points per frame) is fastest at 32–128 (64: about 2× faster than 512), the friction
+    #: batches (64 directions, α = 0.05, 200 points) at 256–512.
+    CHUNK_PER_CHANNEL = 4
 
     def __init__(self, n_channels: int, alpha: float, step_ratio: int, warmup_samples: int):
         self.alpha = float(alpha)
@@ -179,13 +179,14 @@ class BoundaryFilter:
 
         The warm-up samples are one vectorised pass (`_warmup_block`). After the warm-up the
         boundaries only increase, so a sample at or below the boundary at the start of a chunk
-        of `chunk` samples (default `DEFAULT_CHUNK`) cannot move it later in that chunk: only
+        of `chunk` samples (default `CHUNK_PER_CHANNEL` × channels) cannot move it later in
+        that chunk: only
         the samples above it are stepped through, in time order per channel, with the running
         max/min taken by cumulative reductions. Smaller chunks find fewer such candidates (the
         boundaries are fresher) at a higher fixed cost per chunk; the result does not depend on
         the chunk size.
         """
-        chunk = self.DEFAULT_CHUNK if chunk is None else int(chunk)
+        chunk = self.CHUNK_PER_CHANNEL * len(self.values) if chunk is None else int(chunk)
         if chunk < 1:
             raise HullError(f"update_many: 'chunk' must be >= 1, got {chunk}")
         q = np.asarray(q, dtype=float).reshape(-1, len(self.values))
@@ -569,7 +570,7 @@ class OnlineHullEstimator:
         """Feed (n, 2) points in order: bit-identical boundaries to n calls to `add`, much
         faster. q = n̂_j·p is the same element-wise x·cos θ_j + y·sin θ_j in both (no matrix
         product, whose summation order may differ); `chunk`: see `BoundaryFilter.update_many`
-        (it changes the speed, not the result)."""
+        (default 4 × directions; it changes the speed, not the result)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         q = p[:, :1] * self._cos + p[:, 1:] * self._sin
         self.filter.update_many(q, chunk=chunk)
