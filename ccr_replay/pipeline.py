@@ -24,6 +24,7 @@ import importlib
 import importlib.metadata
 import math
 import platform
+import re
 import sys
 import time
 import tomllib
@@ -50,6 +51,7 @@ from ccr_replay.metrics import (
     score_source,
     summarise_motions,
 )
+from ccr_replay.metrics.table51 import TABLE51_TRIALS, table51_errors
 from ccr_replay.report import ARCHIVE_SCHEMA, Archive, atomic_directory, build_report, jsonable
 
 __all__ = [
@@ -100,6 +102,8 @@ class PipelineParams:
     report: build report.html, report.pdf and figures/ (false: a metrics-only archive, for
         regression suites and batches; `ccr-replay report` can add the report later).
     vision_every: run the vision heuristic on every n-th camera frame only [-].
+    table51: the Table 5.1 trial of this log ("wall_pivot", "triangle_pivot", "object_corner");
+        "" = from the fixture's scenario description, "none" = not a Table 5.1 trial.
     """
 
     profile: str = "sim"
@@ -115,6 +119,7 @@ class PipelineParams:
     cache_dir: str = ""
     report: bool = True
     vision_every: int = 1
+    table51: str = ""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -674,9 +679,10 @@ _SIM_TAG_BOX = 0.0008
 def scene_from_manifest(log_path: Path) -> dict[str, Any] | None:
     """Scene facts of a log listed in a `datasets/manifest.toml` above it, or None.
 
-    Returns {"manifest", "scenario", "shape", "thickness", "tag_plane_z"}: the scenario's
-    `[object] shape` and extrusion `thickness` [m] (default 0.06), and the z_P of the tagged
-    front face (thickness/2 plus the tag box) for the ground truth.
+    Returns {"manifest", "scenario", "shape", "thickness", "tag_plane_z", "wall_left",
+    "wall_right"}: the scenario's `[object] shape` and extrusion `thickness` [m] (default
+    0.06), the z_P of the tagged front face (thickness/2 plus the tag box) for the ground truth,
+    and the `[environment]` wall positions x [m] (None = no such wall).
     """
     target = log_path.resolve()
     for folder in list(target.parents)[:4]:
@@ -694,18 +700,32 @@ def scene_from_manifest(log_path: Path) -> dict[str, Any] | None:
                 continue
             scen = folder / str(row["scenario"])
             try:
-                obj = tomllib.loads(scen.read_text(encoding="utf-8")).get("object") or {}
+                doc = tomllib.loads(scen.read_text(encoding="utf-8"))
             except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
                 return None
+            obj = doc.get("object") or {}
+            env = doc.get("environment") or {}
             thickness = float(obj.get("thickness", 0.06))
             return {"manifest": str(manifest), "scenario": str(scen),
                     "shape": str(obj.get("shape", "")), "thickness": thickness,
-                    "tag_plane_z": 0.5 * thickness + _SIM_TAG_BOX}
+                    "tag_plane_z": 0.5 * thickness + _SIM_TAG_BOX,
+                    "wall_left": env.get("wall_left"), "wall_right": env.get("wall_right"),
+                    "ground_height": float(env.get("ground_height", 0.0)),
+                    "table51": _table51_from_text(
+                        str((doc.get("scenario") or {}).get("description", "")))}
     return None
 
 
+def _table51_from_text(text: str) -> str:
+    """"… Table 5.1 'wall pivot' …" → "wall_pivot" (the scenario's own statement), else ""."""
+    m = re.search(r"Table 5\.1 '([a-z ]+)'", text)
+    name = m.group(1).replace(" ", "_") if m else ""
+    return name if name in TABLE51_TRIALS else ""
+
+
 def _apply_scene(cfg: RunConfig, scene: dict[str, Any] | None) -> RunConfig:
-    """Fill the shape and the GT tag plane from the scene when the user left the defaults."""
+    """Fill the shape, the GT tag plane and the GT wall positions from the scene when the user
+    left the defaults."""
     if scene is None:
         return cfg
     pipe = cfg.pipeline
@@ -716,7 +736,16 @@ def _apply_scene(cfg: RunConfig, scene: dict[str, Any] | None) -> RunConfig:
     if gt is not None and hasattr(gt, "tag_plane_z"):
         default = _REGISTRY["groundtruth"].params()
         if gt.tag_plane_z == default.tag_plane_z:
-            stages["groundtruth"] = dataclasses.replace(gt, tag_plane_z=scene["tag_plane_z"])
+            gt = dataclasses.replace(gt, tag_plane_z=scene["tag_plane_z"])
+        labels = getattr(gt, "labels", None)
+        for side in ("wall_left", "wall_right"):  # wall positions: needed for wall labels
+            key = f"{side}_x"
+            if (labels is not None and scene.get(side) is not None
+                    and getattr(labels, key, 0.0) is None):
+                labels = dataclasses.replace(labels, **{key: float(scene[side])})
+        if labels is not None:
+            gt = dataclasses.replace(gt, labels=labels)
+        stages["groundtruth"] = gt
     return RunConfig(pipeline=pipe, stages=stages)
 
 
@@ -895,6 +924,9 @@ def run_pipeline(
     tm = time.perf_counter()
     metrics = _metrics(ts, outputs, oracle, t_ref)
     metrics["control"] = _control_metrics(ts, metrics.get("truth"), cmd_events, t_ref)
+    trial = pp.table51 or ((scene or {}).get("table51") or "")
+    if trial and trial != "none":
+        metrics["table51"] = _table51_metrics(ts, outputs, t_ref, trial, scene or {})
     _clock("metrics", time.perf_counter() - tm)
 
     commands = _command_intervals(cmd_events, t_ref, float(ts["t"].iloc[-1]))
@@ -1035,6 +1067,57 @@ def _control_metrics(ts: pd.DataFrame, truth: str | None, events: list[Any],
               if f"{truth}_{q}" in ts.columns}
     return jsonable(summarise_motions(commanded_motions(ts["t"].to_numpy(float), traces,
                                                         commands)))
+
+
+def _table51_metrics(ts: pd.DataFrame, outputs: dict[str, StageOutput], t_ref: float,
+                     trial: str, scene: dict[str, Any]) -> dict[str, Any]:
+    """Table 5.1 errors of each polygon estimate (`vis` → "V only", later `kin`) over the camera
+    frames in wall contact according to the truth (GT, else oracle)."""
+    if trial not in TABLE51_TRIALS:
+        raise PipelineError(f"config key 'pipeline.table51': unknown trial {trial!r} "
+                            f"(known: {', '.join(TABLE51_TRIALS)}, none)")
+    walls = [(side, scene.get(f"wall_{side}")) for side in ("left", "right")
+             if scene.get(f"wall_{side}") is not None]
+    out: dict[str, Any] = {"trial": trial}
+    if not walls:
+        out["note"] = "no wall position known (scenario [environment]): not computed"
+        return out
+    t_rel = ts["t"].to_numpy(float)
+    gt_ov = outputs["groundtruth"].frame_overlays if "groundtruth" in outputs else {}
+    h = ts["gt_h_ground"].to_numpy(float) if "gt_h_ground" in ts.columns else np.array([])
+    ground_y = float(np.nanmedian(h)) if np.isfinite(h).any() else float(
+        scene.get("ground_height", 0.0))
+    for cand in ("vis", "kin"):
+        est = next((o for o in outputs.values()
+                    if any(f"{cand}_vertices" in v for v in o.frame_overlays.values())), None)
+        if est is None or "index" not in est.table.columns:
+            continue
+        t_of = dict(zip(est.table["index"].astype(int), est.table["t"].astype(float),
+                        strict=True))
+        best: dict[str, Any] | None = None
+        for side, wx in walls:
+            cols = [f"{src}_wall_{side}_geometry" for src in ("gt", "oracle")
+                    if f"{src}_wall_{side}_geometry" in ts.columns]
+            if not cols:
+                continue
+            contact = ts[cols[0]].isin(["point", "flush"]).to_numpy()
+            polys, gts = [], []
+            for idx, ov in sorted(est.frame_overlays.items()):
+                v = ov.get(f"{cand}_vertices")
+                if not v or idx not in t_of:
+                    continue
+                k = int(np.clip(np.searchsorted(t_rel, t_of[idx] - t_ref), 0, len(t_rel) - 1))
+                if contact[k]:
+                    polys.append(np.asarray(v, float))
+                    g = gt_ov.get(idx, {}).get("gt_vertices")
+                    gts.append(None if g is None else np.asarray(g, float))
+            r = table51_errors(trial, polys, ground_y, float(wx), side, gts)
+            r["wall"] = side
+            if best is None or r["n"] > best["n"]:
+                best = r
+        if best is not None:
+            out[cand] = best
+    return jsonable(out)
 
 
 # Polygon vertex errors count only while the hand presses on the object (DESIGN §9).

@@ -221,6 +221,39 @@ def _control_section(arc: Archive) -> Section:
     return sec
 
 
+def _table51_section(arc: Archive) -> Section | None:
+    from ccr_replay.metrics.table51 import TABLE51_THESIS_CM
+
+    t51 = (arc.results.get("metrics") or {}).get("table51")
+    if not t51:
+        return None
+    trial = str(t51.get("trial", ""))
+    sec = Section("table51", "Table 5.1 — wall trial",
+                  "Contact-location error where the ground line, the wall line and the object "
+                  "give ground truth (thesis §5.2; definitions in ccr_replay.metrics.table51). "
+                  "RMSE over camera frames in wall contact.")
+    if t51.get("note"):
+        sec.missing.append(str(t51["note"]))
+
+    def cell(src: str) -> str:
+        r = t51.get(src)
+        if not r or r.get("rmse") is None:
+            return "–"
+        extra = ""
+        if r.get("rmse_x") is not None:
+            extra = f" (x {100 * r['rmse_x']:.2f}, y {100 * r['rmse_y']:.2f})"
+        return f"{100 * r['rmse']:.2f} cm{extra}, n = {r['n']}"
+
+    thesis = TABLE51_THESIS_CM.get(trial)
+    rows = [["this run", cell("vis"), cell("kin"), "–"]]
+    if thesis:
+        rows.append(["thesis", *(f"{v:.2f} cm" for v in thesis)])
+    sec.tables.append(Table(f"{trial.replace('_', ' ')}", ["", "V only", "K+V", "K only"], rows))
+    if not t51.get("kin"):
+        sec.missing.append("K+V and K only need the kinematic estimator (not in this run)")
+    return sec
+
+
 def _optional_module(name: str) -> Any | None:
     try:
         return importlib.import_module(f"ccr_replay.report.{name}")
@@ -427,17 +460,19 @@ def _timings_section(arc: Archive) -> Section:
 
 def build_sections(arc: Archive) -> list[Section]:
     """All report sections of an archive, in report order."""
-    return [
+    sections = [
         _summary_section(arc.results),
         _traces_section(arc),
         _control_section(arc),
         _friction_section(arc),
         _timeline_section(arc),
         _confusion_section(arc),
+        _table51_section(arc),
         _gt_accuracy_section(arc),
         _frames_section(arc),
         _timings_section(arc),
     ]
+    return [s for s in sections if s is not None]
 
 
 def _png(fig: Figure) -> bytes:

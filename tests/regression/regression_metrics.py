@@ -88,7 +88,7 @@ def select_metrics(results: Mapping[str, Any]) -> dict[str, float | None]:
         if isinstance(v, bool) or not (v is None or isinstance(v, int | float)):
             continue
         score = k.startswith("scores.") and (k.endswith(_KEEP_SUFFIX) or ".recall." in k)
-        if score or k.startswith(("friction.", "ground_truth.", "control.")):
+        if score or k.startswith(("friction.", "ground_truth.", "control.", "table51.")):
             keep[k] = v
     for name, st in (results.get("stages") or {}).items():
         keep[f"stages.{name}.ok"] = 1.0 if st.get("status") == "ok" else 0.0
@@ -105,6 +105,8 @@ def tolerance(key: str, golden: float) -> float:
         return 0.02
     if key.startswith("friction."):
         return 0.005
+    if key.startswith("table51.") and leaf.startswith("rmse"):
+        return 0.05 * abs(golden) + 1e-4  # m, as position errors
     if key.startswith("control."):
         if leaf.startswith("ratio"):
             return 0.02

@@ -36,3 +36,25 @@ def test_ratios_errors_and_skips():
     s = summarise_motions(ms)
     assert s["s_hand"]["final_error_median"] == pytest.approx(0.002)
     assert s["theta_o"]["n"] == 1 and "s_ground" not in s
+
+
+def test_table51_definitions_on_known_polygons():
+    from ccr_replay.metrics.table51 import table51_errors
+
+    # (a) a 6×10 cm rectangle leaning on a right wall at x = 0, ground y = 0, estimated 3 mm
+    # too low and 4 mm into the wall on every frame.
+    est = np.array([[-0.06, -0.003], [0.004, 0.02], [-0.02, 0.1], [-0.08, 0.07]])
+    r = table51_errors("wall_pivot", [est, est], 0.0, 0.0, "right")
+    assert r["n"] == 2
+    assert r["rmse_y"] == pytest.approx(0.003) and r["rmse_x"] == pytest.approx(0.004)
+    assert r["rmse"] == pytest.approx(math.sqrt((0.003**2 + 0.004**2) / 2))
+    # (b) pivot vertex 5 mm from the corner (3, 4 mm off).
+    tri = np.array([[0.003, 0.004], [-0.1, 0.05], [-0.02, 0.12]])
+    assert table51_errors("triangle_pivot", [tri], 0.0, 0.0, "right")["rmse"] == pytest.approx(
+        0.005)
+    # (c) left wall at x = −0.2: the GT top corner away from the wall is (−0.14, 0.1); the
+    # nearest estimated vertex is 2 mm to its right.
+    gt = np.array([[-0.2, 0.0], [-0.14, 0.0], [-0.14, 0.1], [-0.2, 0.1]])
+    est_c = gt + np.array([0.002, 0.0])
+    r = table51_errors("object_corner", [est_c], 0.0, -0.2, "left", [gt])
+    assert r["rmse"] == pytest.approx(0.002)
