@@ -164,7 +164,7 @@ def calibrate_extrinsics(
             f"palm tag id {p.tag_id} seen with a hand pose in {n} frames; at least "
             f"{p.min_frames} are needed to calibrate the camera extrinsics"
         )
-    dist = camera.D if camera.D.size else np.zeros(5)
+    dist = camera.dist_coeffs
     img_flat = img.reshape(-1, 1, 2).astype(np.float64)
     best = None
     for k in range(4):

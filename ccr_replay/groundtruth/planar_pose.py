@@ -64,17 +64,9 @@ def intersect_plane(
     """Intersect the viewing rays of (distorted) pixels with the plane z_P = z.
 
     Returns (N, 2) points (x, y) in P [m]; rows are NaN when a ray is parallel to the plane
-    or the intersection lies behind the camera.
+    or the intersection lies behind the camera. (`PinholeCamera.intersect_plane`.)
     """
-    d_cam = camera.rays(pixels)
-    R, o = T_P_cam[:3, :3], T_P_cam[:3, 3]
-    d = d_cam @ R.T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam = (z - o[2]) / d[:, 2]
-        pts = o[None, :2] + lam[:, None] * d[:, :2]
-    bad = ~np.isfinite(lam) | (lam <= 0)
-    pts[bad] = np.nan
-    return pts
+    return camera.intersect_plane(T_P_cam, pixels, z)
 
 
 def fit_rigid_2d(
@@ -138,7 +130,7 @@ def tag_pose_pnp(
     # BR, BL of our normalised order (BL, BR, TR, TL) reversed.
     obj = np.array([[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]], dtype=np.float64)
     img = np.asarray(corners_px, dtype=np.float64)[::-1].reshape(4, 1, 2)
-    dist = camera.D if camera.D.size else np.zeros(5)
+    dist = camera.dist_coeffs
     ok, rvec, tvec = cv2.solvePnP(obj, img, camera.K, dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
     if not ok:
         return None

@@ -5,6 +5,7 @@ Conventions: DESIGN §2 (plane frame P, hand t̂_h/n̂_h, wrench by the hand on 
 hand-frame wrench w = (F_n, F_t, τ)). See docs/model.md.
 """
 
+from ccr_replay.model.camera import PinholeCamera, intersect_rays_with_plane
 from ccr_replay.model.errors import ModelError
 from ccr_replay.model.feasibility import (
     APPD_MU_PAIRS,
@@ -47,6 +48,12 @@ from ccr_replay.model.motions import (
     wall_rotation,
 )
 from ccr_replay.model.polygon import ConvexPolygon, polygon_area_centroid, regular_polygon
+from ccr_replay.model.rotation import (
+    invert_transform,
+    make_transform,
+    quat_to_matrix,
+    rotation_to_quaternion,
+)
 from ccr_replay.model.se2 import (
     compose,
     cross2,
@@ -90,6 +97,7 @@ __all__ = [
     "FeasibilityMap",
     "FeasibilityParams",
     "ModelError",
+    "PinholeCamera",
     "PivotConfiguration",
     "SystemState",
     "WrenchConstraints",
@@ -119,8 +127,11 @@ __all__ = [
     "hand_translation",
     "interpolate",
     "interpolate_poses",
+    "intersect_rays_with_plane",
     "invert",
+    "invert_transform",
     "line_cop",
+    "make_transform",
     "max_normal_force_row",
     "motion_feasible",
     "object_rotation",
@@ -130,8 +141,10 @@ __all__ = [
     "palm_endpoints",
     "pivot_configuration",
     "polygon_area_centroid",
+    "quat_to_matrix",
     "regular_polygon",
     "rot",
+    "rotation_to_quaternion",
     "se2_exp",
     "se2_log",
     "sticking_coordinates",

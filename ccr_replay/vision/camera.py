@@ -1,5 +1,8 @@
 """Pinhole camera looking at the plane P: projection of plane points, back-projection of pixels.
 
+A thin binding of the shared `ccr_replay.model.camera.PinholeCamera` to one plane z_P = face_z
+and one extrinsic transform, with vision's own input checks and `VisionError`s.
+
 Pixel convention: OpenCV / ROS, pixel centres at integer coordinates (u right, v down).
 Optical frame: x right, y down, z forward. `T_plane_camera` is the 4×4 homogeneous transform
 T_P←camera_optical (as `PlanarLog.camera_in_plane()` returns it). Points of the object's
@@ -10,9 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
+from ccr_replay.model.camera import PinholeCamera
 from ccr_replay.vision.errors import VisionError
 
 __all__ = ["PlaneCamera"]
@@ -36,8 +39,7 @@ class PlaneCamera:
     D: np.ndarray
     T_plane_camera: np.ndarray
     face_z: float = 0.0
-    _K_inv: np.ndarray = field(init=False, repr=False, compare=False)
-    _distorted: bool = field(init=False, repr=False, compare=False)
+    _pinhole: PinholeCamera = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         K = np.asarray(self.K, dtype=float).reshape(3, 3)
@@ -53,8 +55,7 @@ class PlaneCamera:
         object.__setattr__(self, "K", K)
         object.__setattr__(self, "D", D)
         object.__setattr__(self, "T_plane_camera", T)
-        object.__setattr__(self, "_K_inv", np.linalg.inv(K))
-        object.__setattr__(self, "_distorted", bool(D.size and np.any(D != 0.0)))
+        object.__setattr__(self, "_pinhole", PinholeCamera(self.width, self.height, K, D))
 
     @classmethod
     def from_camera_info(
@@ -77,22 +78,7 @@ class PlaneCamera:
         """Pixels (N, 2) of plane points (N, 2) [m] at z_P = face_z (NaN behind the camera)."""
         pts = np.atleast_2d(np.asarray(points_xy, dtype=float))
         P = np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), self.face_z)])
-        R = self.T_plane_camera[:3, :3]
-        t = self.T_plane_camera[:3, 3]
-        cam = (P - t) @ R  # R^T (P - t), row-wise
-        out = np.full((len(pts), 2), np.nan)
-        front = cam[:, 2] > 1e-9
-        if not np.any(front):
-            return out
-        if self._distorted:
-            px, _ = cv2.projectPoints(
-                cam[front].reshape(-1, 1, 3), np.zeros(3), np.zeros(3), self.K, self.D
-            )
-            out[front] = px.reshape(-1, 2)
-        else:
-            uvw = cam[front] @ self.K.T
-            out[front] = uvw[:, :2] / uvw[:, 2:3]
-        return out
+        return self._pinhole.project_from_plane(P, self.T_plane_camera)
 
     def backproject(self, pixels: np.ndarray) -> np.ndarray:
         """Plane points (N, 2) [m] where the rays of pixels (N, 2) meet z_P = face_z.
@@ -100,21 +86,8 @@ class PlaneCamera:
         Rows whose ray is parallel to the plane or meets it behind the camera are NaN.
         """
         px = np.atleast_2d(np.asarray(pixels, dtype=float))
-        if self._distorted:
-            norm = cv2.undistortPoints(px.reshape(-1, 1, 2), self.K, self.D).reshape(-1, 2)
-            rays = np.column_stack([norm, np.ones(len(px))])
-        else:
-            rays = np.column_stack([px, np.ones(len(px))]) @ self._K_inv.T
-        R = self.T_plane_camera[:3, :3]
-        o = self.T_plane_camera[:3, 3]
-        d = rays @ R.T
-        out = np.full((len(px), 2), np.nan)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lam = (self.face_z - o[2]) / d[:, 2]
-        ok = np.isfinite(lam) & (lam > 0)
-        out[ok] = o[:2] + lam[ok, None] * d[ok, :2]
-        return out
+        return self._pinhole.intersect_plane(self.T_plane_camera, px, self.face_z)
 
     def in_image(self, u: float, v: float) -> bool:
         """Whether pixel (u, v) lies in the image (centres at integers: −0.5 ≤ u < width − 0.5)."""
-        return bool(-0.5 <= u < self.width - 0.5 and -0.5 <= v < self.height - 0.5)
+        return self._pinhole.in_image(u, v)
