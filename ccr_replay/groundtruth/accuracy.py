@@ -19,6 +19,7 @@ import pandas as pd
 
 from ccr_replay.groundtruth.labels import CONTACTS
 from ccr_replay.model import interpolate_poses, wrap_angle
+from ccr_replay.model.rotation import make_transform
 
 __all__ = ["LABEL_NAMES", "gt_accuracy", "stats"]
 
@@ -110,18 +111,13 @@ def gt_accuracy(
 def true_extrinsics(oracle: pd.DataFrame, T_P_pose_frame: np.ndarray) -> np.ndarray | None:
     """The oracle's true T_P←camera_optical (columns `camera_in_base_{x,y,z,qx,qy,qz,qw}`,
     the camera pose in the pose frame `base`), or None when absent / the scene has no camera."""
-    from ccr_replay.groundtruth.recorded import quaternion_to_rotation
-
     cols = [f"camera_in_base_{k}" for k in ("x", "y", "z", "qx", "qy", "qz", "qw")]
     if oracle is None or len(oracle) == 0 or not set(cols) <= set(oracle.columns):
         return None
     v = oracle[cols].iloc[0].to_numpy(float)
     if not np.all(np.isfinite(v)) or (np.allclose(v[:3], 0) and np.allclose(v[3:6], 0)):
         return None
-    T = np.eye(4)
-    T[:3, :3] = quaternion_to_rotation(v[3:])
-    T[:3, 3] = v[:3]
-    return np.asarray(T_P_pose_frame, float) @ T
+    return np.asarray(T_P_pose_frame, float) @ make_transform(v[:3], v[3:])
 
 
 def extrinsics_error(T: np.ndarray, T_true: np.ndarray, camera: Any, z: float

@@ -25,6 +25,7 @@ from ccr_replay.groundtruth.detection import TagDetection
 from ccr_replay.groundtruth.errors import CalibrationError
 from ccr_replay.groundtruth.planar_pose import intersect_plane, tag_corner_layout
 from ccr_replay.model import compose, interpolate_poses, transform_points
+from ccr_replay.model.rotation import rotation_to_quaternion  # re-exported (old import path)
 
 __all__ = [
     "CalibrationParams",
@@ -247,30 +248,3 @@ def _map_refine(obj: np.ndarray, img: np.ndarray, camera: CameraModel, dist: np.
     x0 = np.concatenate([np.asarray(rvec, float).ravel(), np.asarray(tvec, float).ravel()])
     sol = least_squares(residuals, x0, method="lm")
     return sol.x[:3].reshape(3, 1), sol.x[3:].reshape(3, 1)
-
-
-def rotation_to_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
-    """3x3 rotation → unit quaternion (x, y, z, w) with w ≥ 0."""
-    R = np.asarray(R, dtype=float)
-    tr = np.trace(R)
-    if tr > 0:
-        s = np.sqrt(tr + 1.0) * 2
-        w, x = 0.25 * s, (R[2, 1] - R[1, 2]) / s
-        y, z = (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2
-        w, x = (R[2, 1] - R[1, 2]) / s, 0.25 * s
-        y, z = (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
-    elif R[1, 1] > R[2, 2]:
-        s = np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2
-        w, x = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s
-        y, z = 0.25 * s, (R[1, 2] + R[2, 1]) / s
-    else:
-        s = np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2
-        w, x = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s
-        y, z = (R[1, 2] + R[2, 1]) / s, 0.25 * s
-    q = np.array([x, y, z, w])
-    q /= np.linalg.norm(q)
-    if q[3] < 0:
-        q = -q
-    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))

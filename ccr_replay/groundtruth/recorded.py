@@ -19,6 +19,7 @@ import numpy as np
 from ccr_replay.groundtruth.camera import CameraModel
 from ccr_replay.groundtruth.detection import TagDetection
 from ccr_replay.groundtruth.planar_pose import tag_corner_layout
+from ccr_replay.model.rotation import quat_to_matrix
 
 __all__ = ["RecordedTag", "detections_from_recorded", "quaternion_to_rotation"]
 
@@ -35,17 +36,9 @@ class RecordedTag:
 
 
 def quaternion_to_rotation(q: Sequence[float]) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) → 3x3 rotation matrix."""
-    x, y, z, w = (float(v) for v in q)
-    n = np.sqrt(x * x + y * y + z * z + w * w)
-    if n == 0:
-        return np.eye(3)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    """Unit quaternion (x, y, z, w) → 3x3 rotation matrix (zero quaternion → identity);
+    `ccr_replay.model.quat_to_matrix`."""
+    return quat_to_matrix(np.asarray(q, dtype=float))
 
 
 def detections_from_recorded(tags: Sequence[RecordedTag], camera: CameraModel,

@@ -50,7 +50,8 @@ from ccr_replay.io.samples import (
     WrenchSample,
 )
 from ccr_replay.io.source import RawSource, open_source
-from ccr_replay.io.tf import StaticTF, invert, make_transform
+from ccr_replay.io.tf import StaticTF, make_transform
+from ccr_replay.model.rotation import invert_transform  # noqa: F401  (old import path)
 
 __all__ = ["CONTACT_NAMES", "PlanarLog", "open_log"]
 
@@ -685,8 +686,3 @@ class PlanarLog:
                 f"{self.path}: stream: {late} samples arrived more than "
                 f"{self.reorder_window_s} s late and were emitted out of order"
             )
-
-
-def invert_transform(T: np.ndarray) -> np.ndarray:
-    """Inverse of a rigid 4×4 transform (re-exported convenience)."""
-    return invert(T)

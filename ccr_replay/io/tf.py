@@ -10,47 +10,11 @@ from collections import deque
 
 import numpy as np
 
+# the rotation / transform helpers are the model's (one implementation); re-exported here
+from ccr_replay.model.rotation import invert_transform as invert
+from ccr_replay.model.rotation import make_transform, quat_to_matrix
+
 __all__ = ["StaticTF", "invert", "make_transform", "quat_to_matrix"]
-
-
-def quat_to_matrix(q) -> np.ndarray:
-    """Rotation matrices from quaternions xyzw, shape (..., 4) → (..., 3, 3); normalised.
-
-    A zero quaternion (unset) is read as the identity.
-    """
-    q = np.asarray(q, dtype=float)
-    flat = q.reshape(-1, 4).copy()
-    norm = np.linalg.norm(flat, axis=1)
-    flat[norm == 0] = (0.0, 0.0, 0.0, 1.0)
-    x, y, z, w = (flat / np.linalg.norm(flat, axis=1, keepdims=True)).T
-    out = np.empty((flat.shape[0], 3, 3))
-    out[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    out[:, 0, 1] = 2 * (x * y - z * w)
-    out[:, 0, 2] = 2 * (x * z + y * w)
-    out[:, 1, 0] = 2 * (x * y + z * w)
-    out[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    out[:, 1, 2] = 2 * (y * z - x * w)
-    out[:, 2, 0] = 2 * (x * z - y * w)
-    out[:, 2, 1] = 2 * (y * z + x * w)
-    out[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return out.reshape(*q.shape[:-1], 3, 3)
-
-
-def make_transform(translation=(0.0, 0.0, 0.0), rotation=(0.0, 0.0, 0.0, 1.0)) -> np.ndarray:
-    """4×4 `T_parent←child` from a translation [m] and a quaternion xyzw."""
-    T = np.eye(4)
-    T[:3, :3] = quat_to_matrix(rotation)
-    T[:3, 3] = np.asarray(translation, dtype=float)
-    return T
-
-
-def invert(T: np.ndarray) -> np.ndarray:
-    """Inverse of a rigid 4×4 transform."""
-    R, t = T[:3, :3], T[:3, 3]
-    out = np.eye(4)
-    out[:3, :3] = R.T
-    out[:3, 3] = -R.T @ t
-    return out
 
 
 class StaticTF:

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ccr_replay.io import typestore
+from ccr_replay.model.rotation import rotation_to_quaternion
 from ccr_replay.sim.oracle import CONTACT_NAMES, OracleSample
 
 __all__ = [
@@ -57,33 +58,7 @@ def ee_quaternion(theta_h: float) -> tuple[float, float, float, float]:
     """
     s, c = np.sin(theta_h), np.cos(theta_h)
     R = np.array([[s, c, 0.0], [0.0, 0.0, -1.0], [-c, s, 0.0]])
-    return _quat_xyzw(R)
-
-
-def _quat_xyzw(R: NDArray[np.float64]) -> tuple[float, float, float, float]:
-    """Quaternion (x, y, z, w), w ≥ 0, of a rotation matrix (Shepperd's method)."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    if tr > 0:
-        S = np.sqrt(tr + 1.0) * 2
-        w, x = 0.25 * S, (R[2, 1] - R[1, 2]) / S
-        y, z = (R[0, 2] - R[2, 0]) / S, (R[1, 0] - R[0, 1]) / S
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        S = np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2
-        w, x = (R[2, 1] - R[1, 2]) / S, 0.25 * S
-        y, z = (R[0, 1] + R[1, 0]) / S, (R[0, 2] + R[2, 0]) / S
-    elif R[1, 1] > R[2, 2]:
-        S = np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2
-        w, x = (R[0, 2] - R[2, 0]) / S, (R[0, 1] + R[1, 0]) / S
-        y, z = 0.25 * S, (R[1, 2] + R[2, 1]) / S
-    else:
-        S = np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2
-        w, x = (R[1, 0] - R[0, 1]) / S, (R[0, 2] + R[2, 0]) / S
-        y, z = (R[1, 2] + R[2, 1]) / S, 0.25 * S
-    q = np.array([x, y, z, w])
-    q /= np.linalg.norm(q)
-    if q[3] < 0:
-        q = -q
-    return float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    return rotation_to_quaternion(R)
 
 
 def _pose(T, position: Sequence[float], quat: Sequence[float]):
