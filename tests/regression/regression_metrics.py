@@ -77,6 +77,8 @@ def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+# Depend on the machine's state (a warm detection cache), not on behaviour.
+_NOT_BEHAVIOUR = frozenset({"ground_truth.detector_calls"})
 _KEEP_SUFFIX = (".rmse", ".p95", ".n", ".accuracy", ".conservative_rate", ".rows")
 
 
@@ -86,6 +88,8 @@ def select_metrics(results: Mapping[str, Any]) -> dict[str, float | None]:
     keep: dict[str, float | None] = {}
     for k, v in flat.items():
         if isinstance(v, bool) or not (v is None or isinstance(v, int | float)):
+            continue
+        if k in _NOT_BEHAVIOUR:
             continue
         score = k.startswith("scores.") and (k.endswith(_KEEP_SUFFIX) or ".recall." in k)
         if score or k.startswith(("friction.", "ground_truth.", "control.", "table51.")):
