@@ -786,6 +786,10 @@ def run_pipeline(
     out = Path(out_dir) if out_dir is not None else Path("reports") / log_path.stem
     if out.exists() and not out.is_dir():
         raise PipelineError(f"{out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / "results.json").is_file():
+        # A rerun replaces an archive; it must never wipe an unrelated folder.
+        raise PipelineError(f"{out}: exists and is not a results archive (no results.json); "
+                            "choose another --out")
     if out.resolve() == log_path.resolve() or log_path.resolve() in out.resolve().parents:
         raise PipelineError(f"{out}: the output folder must not be inside the input log")
 

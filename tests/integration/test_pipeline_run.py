@@ -209,6 +209,17 @@ def test_sigint_leaves_no_archive_and_rerun_works(scripted_log, tmp_path):
     assert (out / "report.pdf").stat().st_size > 0 and (out / "report.html").stat().st_size > 0
 
 
+def test_out_folder_that_is_not_an_archive_is_never_replaced(scripted_log, tmp_path):
+    from ccr_replay.pipeline import PipelineError
+
+    precious = tmp_path / "thesis"
+    precious.mkdir()
+    (precious / "chapter1.tex").write_text("keep me")
+    with pytest.raises(PipelineError, match="not a results archive"):
+        run_pipeline(scripted_log, precious, resolve_config())
+    assert (precious / "chapter1.tex").read_text() == "keep me"
+
+
 @pytest.mark.parametrize("case", ["missing", "corrupt", "bad_override", "not_archive"])
 def test_bad_input_one_line_exit_2(case, tmp_path, scripted_log):
     if case == "missing":
