@@ -759,6 +759,57 @@ def _open_detection_cache(pp: PipelineParams, gt_params: Any, log_path: Path) ->
     return DetectionCache(pp.cache_dir or None).for_log(log_path, gt_params.detector)
 
 
+def _feed(log: Any, stages: list[tuple[StageSpec, Stage]], picker: _FramePicker,
+          base_rows: list[Any], pose_rows: list[Any], oracle_rows: list[Any],
+          cmd_events: list[Any], _clock: Callable[..., None],
+          progress: Callable[[float], None] | None, pp: PipelineParams,
+          duration: float) -> tuple[float, int, float | None]:
+    """The one pass over the stream: collect base signals, dispatch samples to the stages.
+
+    Returns (seconds spent reading the log, samples read, time of the first sample).
+    """
+    it: Iterator[Any] = iter(log.stream(include_oracle=True))
+    read_s = 0.0
+    t_first: float | None = None
+    n = 0
+    while True:
+        tr = time.perf_counter()
+        try:
+            sample = next(it)
+        except StopIteration:
+            read_s += time.perf_counter() - tr
+            break
+        read_s += time.perf_counter() - tr
+        kind = _sample_kind(sample)
+        t_s = float(getattr(sample, "t", math.nan))
+        if t_first is None and math.isfinite(t_s):
+            t_first = t_s
+        if kind == "wrench":
+            base_rows.append((t_s, sample.f_x, sample.f_y, sample.tau, sample.f_normal,
+                              sample.f_tangent))
+        elif kind == "pose":
+            pose_rows.append((t_s, sample.x_h, sample.y_h, sample.theta_h))
+        elif kind == "oracle":
+            oracle_rows.append((t_s, sample.values))
+            continue  # validation only: never fed to a stage
+        elif kind == "command":
+            cmd_events.append(sample)
+        elif kind == "frame":
+            tr = time.perf_counter()
+            picker.offer(_ShiftedFrame(sample, t_first or 0.0))
+            sample = _SharedFrame(sample)  # decoded at most once for all stages
+            _clock("report frames", time.perf_counter() - tr)
+        for spec, stage in stages:
+            if kind in stage.kinds:
+                ts0 = time.perf_counter()
+                stage.update(sample)
+                _clock(spec.name, time.perf_counter() - ts0)
+        n += 1
+        if progress is not None and n % max(1, pp.progress_every) == 0 and duration > 0:
+            progress(min(1.0, max(0.0, (t_s - (t_first or 0.0)) / duration)))
+    return read_s, n, t_first
+
+
 def run_pipeline(
     log_path: str | Path,
     out_dir: str | Path | None = None,
@@ -849,45 +900,12 @@ def run_pipeline(
     pose_rows: list[tuple[float, float, float, float]] = []
     oracle_rows: list[tuple[float, dict[str, Any]]] = []
     cmd_events: list[Any] = []
-    t_first: float | None = None
-    n = 0
-    it: Iterator[Any] = iter(log.stream(include_oracle=True))
-    read_s = 0.0
-    while True:
-        tr = time.perf_counter()
-        try:
-            sample = next(it)
-        except StopIteration:
-            read_s += time.perf_counter() - tr
-            break
-        read_s += time.perf_counter() - tr
-        kind = _sample_kind(sample)
-        t_s = float(getattr(sample, "t", math.nan))
-        if t_first is None and math.isfinite(t_s):
-            t_first = t_s
-        if kind == "wrench":
-            base_rows.append((t_s, sample.f_x, sample.f_y, sample.tau, sample.f_normal,
-                              sample.f_tangent))
-        elif kind == "pose":
-            pose_rows.append((t_s, sample.x_h, sample.y_h, sample.theta_h))
-        elif kind == "oracle":
-            oracle_rows.append((t_s, sample.values))
-            continue  # validation only: never fed to a stage
-        elif kind == "command":
-            cmd_events.append(sample)
-        elif kind == "frame":
-            tr = time.perf_counter()
-            picker.offer(_ShiftedFrame(sample, t_first or 0.0))
-            sample = _SharedFrame(sample)  # decoded at most once for all stages
-            _clock("report frames", time.perf_counter() - tr)
-        for spec, stage in stages:
-            if kind in stage.kinds:
-                ts0 = time.perf_counter()
-                stage.update(sample)
-                _clock(spec.name, time.perf_counter() - ts0)
-        n += 1
-        if progress is not None and n % max(1, pp.progress_every) == 0 and duration > 0:
-            progress(min(1.0, max(0.0, (t_s - (t_first or 0.0)) / duration)))
+    try:
+        read_s, n, t_first = _feed(log, stages, picker, base_rows, pose_rows, oracle_rows,
+                                   cmd_events, _clock, progress, pp, duration)
+    except BaseException:
+        log.close()  # an interrupted or failed replay must not leak the open log
+        raise
     _clock("read log", read_s, n)
     notes.extend(str(w) for w in getattr(log, "warnings", []) or [])
     if hasattr(log, "close"):
