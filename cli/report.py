@@ -7,6 +7,7 @@ Example::
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -23,6 +24,12 @@ def register(app: typer.Typer) -> None:
         archive: Annotated[Path, typer.Argument(help="Archive folder of `ccr-replay run`.")],
     ) -> None:
         """Rebuild the HTML and PDF report of a results archive (the log is not needed)."""
-        outputs = build_report(load_archive(archive))
+        try:
+            outputs = build_report(load_archive(archive))
+        except KeyboardInterrupt:
+            # typer's non-standalone mode would report exit status 0; the previous report
+            # files stay as they were (each output is written to a temporary name first).
+            print("ccr-replay: interrupted", file=sys.stderr)
+            sys.exit(130)
         typer.echo(f"report: {outputs.html}  pdf: {outputs.pdf}  "
                    f"figures: {len(outputs.figures)} in {archive / 'figures'}")
