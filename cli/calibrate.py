@@ -5,20 +5,17 @@ writes a profile TOML whose [camera] extrinsics the io profiles accept.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from ccr_replay_cli._common import LOG_HELP, print_json, write_text_atomically
 from ccr_replay_cli.groundtruth import resolve_params
 
 from ccr_replay.config import to_dict
 from ccr_replay.groundtruth import CalibrationParams, DetectionCache, GroundTruthError
 from ccr_replay.groundtruth.runner import run_calibration
 from ccr_replay.io import open_log
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
 
 
 def _toml_value(v: Any) -> str:
@@ -52,25 +49,12 @@ def profile_toml(profile: dict[str, Any], header: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path = path.resolve()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def register(app: typer.Typer) -> None:
     """Register the `calibrate` command."""
 
     @app.command()
     def calibrate(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         out: Annotated[Path | None, typer.Option(
             help="Profile TOML to write (the log's profile with the calibrated extrinsics).")
         ] = None,
@@ -119,10 +103,10 @@ def register(app: typer.Typer) -> None:
                       f"`ccr-replay calibrate {log}`\nfrom {summary['frames']} palm-tag frames, "
                       f"{summary['inlier_corners']}/{summary['corners']} inlier corners, "
                       f"reprojection median {r['median']:.3f} px.")
-            _write_atomic(out, profile_toml(prof, header))
+            write_text_atomically(out, profile_toml(prof, header))
             summary["out"] = str(out)
         if as_json:
-            typer.echo(json.dumps(summary, indent=2))
+            print_json(summary)
             return
         r, m = summary["residual_px"], summary["residual_mm"]
         typer.echo(f"palm tag {palm_tag_id}: {summary['frames']} frames, "

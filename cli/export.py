@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from ccr_replay_cli._common import LOG_HELP, print_warnings
 
 from ccr_replay.io import export_log, open_log
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
 
 
 def register(app: typer.Typer) -> None:
@@ -18,7 +16,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def export(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         out: Annotated[Path, typer.Option("--out", help="Output folder (must not exist).")],
         to: Annotated[str, typer.Option("--to", help="parquet or csv.")] = "parquet",
         profile: Annotated[str, typer.Option("--profile", help="Bundled name or TOML.")] = "sim",
@@ -29,7 +27,6 @@ def register(app: typer.Typer) -> None:
         """Write hand pose, wrench, commands, frame list, camera info, TF (and oracle)."""
         with open_log(log, profile=profile, clock=clock) as planar:
             files = export_log(planar, out, to)
-            for w in planar.warnings:
-                print(f"ccr-replay: warning: {w}", file=sys.stderr)
+            print_warnings(planar.warnings)
         for f in files:
             print(f)

@@ -5,20 +5,22 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import sys
-import tempfile
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from ccr_replay_cli._common import (
+    LOG_HELP,
+    params_from_config,
+    print_json,
+    print_warnings,
+    record_config,
+    write_folder_atomically,
+)
 
-from ccr_replay.config import config_hash, load_toml, override, to_dict
+from ccr_replay.config import override
 from ccr_replay.friction import FrictionError, FrictionParams, friction_summary, replay_log
 from ccr_replay.io import open_log
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
 
 
 def _fmt(v: Any, spec: str = ".3f") -> str:
@@ -36,12 +38,7 @@ def _write_outputs(out: Path, result: dict[str, Any], run: Any, oracle: Any) -> 
         hull_steps_figure,
     )
 
-    out = out.resolve()
-    if out.exists() and not out.is_dir():
-        raise FrictionError(f"{out}: --out must be a folder, a file of that name exists")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    def fill(tmp: Path) -> None:
         (tmp / "friction.json").write_text(json.dumps(result, indent=2) + "\n")
         ts = run.timeseries
         ts.to_parquet(tmp / "friction_timeseries.parquet", index=False)
@@ -74,16 +71,8 @@ def _write_outputs(out: Path, result: dict[str, Any], run: Any, oracle: Any) -> 
             pts = np.vstack([pts, pts * [-1.0, 1.0]])
         fig = hull_steps_figure(pts, run.stages, title="App. A steps on the ground-cone forces")
         fig.savefig(tmp / "hull_steps.png", dpi=100)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+
+    write_folder_atomically(out, fill, FrictionError)
 
 
 def register(app: typer.Typer) -> None:
@@ -91,7 +80,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def friction(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         out: Annotated[
             Path | None,
             typer.Option("--out", help="Folder for friction.json, friction_timeseries.parquet, "
@@ -117,10 +106,7 @@ def register(app: typer.Typer) -> None:
         """Hand and ground friction cones, stick/slip per contact and wall contact (thesis §3.1,
         App. A); with the simulator oracle in the log, μ_h accuracy, ground-cone containment,
         stick precision/recall, slides called stick and wall detection."""
-        params = FrictionParams()
-        if config is not None:
-            table = load_toml(config)
-            params = override(params, table.get("friction", {}), prefix="friction.")
+        params = params_from_config(FrictionParams(), config, "friction")
         if walls is not None:
             params = override(params, {"walls": walls}, prefix="friction.")
         if clock not in ("header", "log"):
@@ -129,17 +115,14 @@ def register(app: typer.Typer) -> None:
             run = replay_log(planar, params)
             oracle = planar.oracle()
             warnings = list(planar.warnings)
-        for w in warnings:
-            print(f"ccr-replay: warning: {w}", file=sys.stderr)
+        print_warnings(warnings)
         result = friction_summary(run, oracle)
-        resolved = to_dict(params)
         result["log"] = str(log)
-        result["config"] = resolved
-        result["config_hash"] = config_hash(resolved)
+        record_config(result, params)
         if out is not None:
             _write_outputs(out, result, run, oracle)
         if as_json:
-            print(json.dumps(result, indent=2))
+            print_json(result)
             return
         print(f"log:        {log}  ({result['samples']} wrench samples, "
               f"{result['duration']:.1f} s)")

@@ -5,21 +5,24 @@ geometry and stick/slip per contact), its accuracy against the simulator oracle,
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
 import typer
+from ccr_replay_cli._common import (
+    LOG_HELP,
+    params_from_config,
+    print_json,
+    record_config,
+    write_folder_atomically,
+)
 
-from ccr_replay.config import config_hash, load_toml, override, to_dict
+from ccr_replay.config import load_toml, override
 from ccr_replay.groundtruth import DetectionCache, GroundTruthError, GroundTruthParams
 from ccr_replay.groundtruth.runner import run_groundtruth
 from ccr_replay.io import open_log
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
+from ccr_replay.model.rotation import make_transform
 
 
 def resolve_params(
@@ -34,10 +37,8 @@ def resolve_params(
     wall_right: float | None,
 ) -> GroundTruthParams:
     """GroundTruthParams from defaults, a TOML file's [groundtruth] table, and the options."""
-    p = GroundTruthParams()
-    if config is not None:
-        table = load_toml(config)
-        p = override(p, table.get("groundtruth", table), prefix="groundtruth.")
+    p = params_from_config(GroundTruthParams(), config, "groundtruth",
+                           whole_table_fallback=True)
     frame = tag_frame
     if frame == "auto":
         # Our simulator textures the tags with cv2.aruco.generateImageMarker placed upright,
@@ -57,8 +58,6 @@ def resolve_params(
 def read_extrinsics(path: Path) -> np.ndarray:
     """T_P←camera from a TOML file with `[camera] plane_to_camera = {translation, rotation}`
     (what `ccr-replay calibrate` writes)."""
-    from ccr_replay.groundtruth.recorded import quaternion_to_rotation
-
     table = load_toml(path)
     try:
         pc = table["camera"]["plane_to_camera"]
@@ -71,35 +70,19 @@ def read_extrinsics(path: Path) -> np.ndarray:
             f"{path}: needs [camera] plane_to_camera = {{ translation = [x, y, z], "
             "rotation = [qx, qy, qz, qw] }"
         ) from None
-    T = np.eye(4)
-    T[:3, :3] = quaternion_to_rotation(q)
-    T[:3, 3] = t
-    return T
+    return make_transform(t, q)
 
 
 def _write_outputs(out: Path, summary: dict[str, Any], table: Any) -> None:
     """groundtruth.json + groundtruth.parquet into `out`, via a temporary folder and rename."""
-    out = out.resolve()
-    if out.exists() and not out.is_dir():
-        raise GroundTruthError(f"{out}: --out must be a folder, a file of that name exists")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    def fill(tmp: Path) -> None:
         (tmp / "groundtruth.json").write_text(json.dumps(summary, indent=2) + "\n")
         t = table.copy()
         t["vertices_x"] = [np.asarray(v, float).tolist() for v in t["vertices_x"]]
         t["vertices_y"] = [np.asarray(v, float).tolist() for v in t["vertices_y"]]
         t.to_parquet(tmp / "groundtruth.parquet", index=False)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+
+    write_folder_atomically(out, fill, GroundTruthError)
 
 
 def _fmt(d: dict[str, Any] | None, key: str, unit: str) -> str:
@@ -139,7 +122,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def groundtruth(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         backend: Annotated[str, typer.Option(help="Tag detector: opencv | pupil.")] = "opencv",
         out: Annotated[Path | None, typer.Option(
             help="Folder for groundtruth.parquet and groundtruth.json.")] = None,
@@ -203,18 +186,16 @@ def register(app: typer.Typer) -> None:
                                   detections=detections, T_P_cam=T,  # type: ignore[arg-type]
                                   cross_check_every=cross_check_every)
             summary = run.summary()
-            resolved = to_dict(params)
             summary["log"] = str(log)
             summary["profile"] = lg.profile.name
             summary["extrinsics_source"] = str(extrinsics) if extrinsics else "log"
             if calibration is not None:
                 summary["calibration"] = calibration.summary()
-            summary["config"] = resolved
-            summary["config_hash"] = config_hash(resolved)
+            record_config(summary, params)
         if out is not None:
             _write_outputs(out, summary, run.result.table)
         if as_json:
-            typer.echo(json.dumps(summary, indent=2))
+            print_json(summary)
         else:
             _print_human(summary)
             if out is not None:

@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from ccr_replay_cli._common import LOG_HELP, print_json, print_warnings
 
 from ccr_replay.io import open_log
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
 
 
 def _fmt(v: float | None, spec: str) -> str:
@@ -23,7 +20,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def info(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
         profile: Annotated[
             str | None,
@@ -33,13 +30,12 @@ def register(app: typer.Typer) -> None:
         """Format, duration, per-topic type/count/rate/gaps, and which profile matches."""
         with open_log(log, profile=profile, strict=False) as planar:
             summary = planar.info()
-        for w in summary.warnings:
-            print(f"ccr-replay: warning: {w}", file=sys.stderr)
+        print_warnings(summary.warnings)
         if as_json:
             data = summary.to_dict()
             if profile is not None:
                 data["profile_checked"] = planar.profile.name
-            print(json.dumps(data, indent=2))
+            print_json(data)
             return
         print(f"log:      {summary.path}")
         print(f"format:   {summary.format} ({len(summary.storage_files)} storage file(s))")

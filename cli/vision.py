@@ -5,21 +5,22 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import sys
-import tempfile
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from ccr_replay_cli._common import (
+    LOG_HELP,
+    params_from_config,
+    print_json,
+    print_warnings,
+    record_config,
+    write_folder_atomically,
+)
 
-from ccr_replay.config import config_hash, load_toml, override, to_dict
 from ccr_replay.io import open_log
 from ccr_replay.vision import VisionError, VisionParams
 from ccr_replay.vision.replay import replay_log, score_frames
-
-_LOG_HELP = "Log: .bag file, rosbag2 directory or .mcap file."
 
 
 def _fmt(v: Any, spec: str = ".2f") -> str:
@@ -32,12 +33,7 @@ def _write_outputs(out: Path, result: dict[str, Any], replay: Any) -> None:
 
     from ccr_replay.report.vision_figures import vision_debug_figure
 
-    out = out.resolve()
-    if out.exists() and not out.is_dir():
-        raise VisionError(f"{out}: --out must be a folder, a file of that name exists")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    def fill(tmp: Path) -> None:
         (tmp / "vision.json").write_text(json.dumps(result, indent=2) + "\n")
         by_index = {e.index: e for e in replay.estimates}
         table = replay.table.copy()
@@ -54,16 +50,8 @@ def _write_outputs(out: Path, result: dict[str, Any], replay: Any) -> None:
                 d.image, d.result, title=f"frame {d.index}, t = {d.t:.3f} s"
             )
             fig.savefig(tmp / "vision_debug.png", dpi=110)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+
+    write_folder_atomically(out, fill, VisionError)
 
 
 def register(app: typer.Typer) -> None:
@@ -71,7 +59,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def vision(
-        log: Annotated[Path, typer.Argument(help=_LOG_HELP)],
+        log: Annotated[Path, typer.Argument(help=LOG_HELP)],
         every: Annotated[
             int, typer.Option("--every", min=1, help="Process every N-th camera frame.")
         ] = 1,
@@ -101,10 +89,7 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Object vertices per camera frame (thesis App. B), with failure counts and, when the
         log carries the simulator oracle, vertex errors."""
-        params = VisionParams()
-        if config is not None:
-            table = load_toml(config)
-            params = override(params, table.get("vision", {}), prefix="vision.")
+        params = params_from_config(VisionParams(), config, "vision")
         params.validate()
         with open_log(log, profile=profile) as planar:
             replay = replay_log(
@@ -112,18 +97,15 @@ def register(app: typer.Typer) -> None:
             )
             oracle = planar.oracle()
             warnings = list(planar.warnings)
-        for w in warnings:
-            print(f"ccr-replay: warning: {w}", file=sys.stderr)
+        print_warnings(warnings)
         result = score_frames(replay, oracle)
-        resolved = to_dict(params)
         result["log"] = str(log)
         result["every"] = every
-        result["config"] = resolved
-        result["config_hash"] = config_hash(resolved)
+        record_config(result, params)
         if out is not None:
             _write_outputs(out, result, replay)
         if as_json:
-            print(json.dumps(result, indent=2))
+            print_json(result)
             return
         n = result["frames"]
         print(f"log:       {log}")
