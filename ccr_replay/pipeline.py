@@ -41,6 +41,7 @@ from ccr_replay.config import ConfigError, config_hash, load_toml, override, to_
 from ccr_replay.errors import CcrReplayError
 from ccr_replay.metrics import (
     CONTACTS,
+    TABLE51_TRIALS,
     associate_angle,
     associate_labels,
     associate_scalar,
@@ -50,8 +51,8 @@ from ccr_replay.metrics import (
     nearest_vertex_error,
     score_source,
     summarise_motions,
+    table51_errors,
 )
-from ccr_replay.metrics.table51 import TABLE51_TRIALS, table51_errors
 from ccr_replay.report import ARCHIVE_SCHEMA, Archive, atomic_directory, build_report, jsonable
 
 __all__ = [

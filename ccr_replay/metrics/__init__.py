@@ -23,6 +23,7 @@ from ccr_replay.metrics.errors import MetricsError
 from ccr_replay.metrics.geometry import nearest_vertex_error
 from ccr_replay.metrics.scoring import CONTACTS, CONTINUOUS_QUANTITIES, score_source
 from ccr_replay.metrics.stats import ErrorStats, error_stats
+from ccr_replay.metrics.table51 import TABLE51_THESIS_CM, TABLE51_TRIALS, table51_errors
 
 __all__ = [
     "COMMANDED",
@@ -31,6 +32,8 @@ __all__ = [
     "CONTACT_MODES",
     "CONTINUOUS_QUANTITIES",
     "SLIDE_MODES",
+    "TABLE51_THESIS_CM",
+    "TABLE51_TRIALS",
     "Confusion",
     "ErrorStats",
     "MetricsError",
@@ -45,5 +48,6 @@ __all__ = [
     "nearest_vertex_error",
     "score_source",
     "summarise_motions",
+    "table51_errors",
     "wrap_angle",
 ]
