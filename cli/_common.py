@@ -27,6 +27,7 @@ __all__ = [
     "print_json",
     "print_warnings",
     "record_config",
+    "write_file_atomically",
     "write_folder_atomically",
     "write_text_atomically",
 ]
@@ -100,15 +101,28 @@ def write_folder_atomically(
         raise
 
 
-def write_text_atomically(path: Path, text: str) -> None:
-    """Write `text` (UTF-8) to `path` via a temporary file in the same folder and a rename."""
-    path = path.resolve()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+def write_file_atomically(
+    path: Path, write: Callable[[Path], None], *, suffix: str = "", mode: int | None = None
+) -> None:
+    """Create the file `path` by `write(tmp)` on a temporary file in the same folder, then a
+    rename (the folder must exist). `suffix`: the temporary name's ending (e.g. matplotlib picks
+    the image format from it); `mode`: permission bits set before the rename (mkstemp's are
+    0o600). On any exception the temporary file is removed and `path` is left as it was.
+    """
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        write(Path(tmp))
+        if mode is not None:
+            os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_text_atomically(path: Path, text: str) -> None:
+    """Write `text` (UTF-8) to `path` (its folder created if needed) atomically."""
+    path = path.resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_file_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import typer
+from ccr_replay_cli._common import write_file_atomically
 
 from ccr_replay.errors import CcrReplayError
 from ccr_replay.model.feasibility import (
@@ -34,15 +33,8 @@ class FeasibilityCliError(CcrReplayError):
 
 
 def _save_atomic(fig, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_file_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110), suffix=path.suffix,
+                          mode=0o644)
 
 
 def _plot(maps: list[FeasibilityMap], shape_name: str, mass: float, out_dir: Path,

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from ccr_replay_cli._common import write_file_atomically
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ccr_replay.io import FORMATS
@@ -22,16 +21,8 @@ def _write_json(path: Path, data: dict) -> None:
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise SimError(f"{path}: the folder {parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=2)
-            fh.write("\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    text = json.dumps(data, indent=2) + "\n"
+    write_file_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"), mode=0o644)
 
 
 def register(app: typer.Typer) -> None:
