@@ -16,7 +16,7 @@ import itertools
 import math
 import zlib
 from collections import deque
-from collections.abc import Collection, Iterator
+from collections.abc import Callable, Collection, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -347,19 +347,24 @@ class PlanarLog:
             )
         return t[ok], rows[ok]
 
-    def _pose_arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        topic = self._require("hand_pose")
+    def _sorted_rows(
+        self, topic: str, row_of: Callable[[Any], tuple[float, ...]], what: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Times [s] and float rows `row_of(msg)` of every message on `topic`, NaN/inf rows
+        dropped (`_finite_rows`), stably sorted by time; EmptyLogError when there are none."""
         ts, rows = [], []
         for _, t, _, msg in self._iter_topics([topic]):
             ts.append(t)
-            rows.append(self._pose_row(msg))
+            rows.append(row_of(msg))
         if not ts:
             raise EmptyLogError(f"{self.path}: topic '{topic}' has no messages")
-        t = np.asarray(ts)
-        rows_a = np.asarray(rows, dtype=float)
-        t, rows_a = self._finite_rows(topic, t, rows_a, "pose")
-        order = np.argsort(t, kind="stable")
-        t, rows_a = t[order], rows_a[order]
+        t_a, rows_a = self._finite_rows(topic, np.asarray(ts), np.asarray(rows, dtype=float), what)
+        order = np.argsort(t_a, kind="stable")
+        return t_a[order], rows_a[order]
+
+    def _pose_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        topic = self._require("hand_pose")
+        t, rows_a = self._sorted_rows(topic, self._pose_row, "pose")
         planar = project_poses(
             rows_a[:, :3], rows_a[:, 3:], self.plane_from_pose_frame(), self.profile
         )
@@ -422,17 +427,9 @@ class PlanarLog:
         first pose for earlier wrenches).
         """
         topic = self._require("wrench")
-        ts, rows = [], []
-        for _, t, _, msg in self._iter_topics([topic]):
-            ts.append(t)
-            rows.append((*vec3(msg.wrench.force), *vec3(msg.wrench.torque)))
-        if not ts:
-            raise EmptyLogError(f"{self.path}: topic '{topic}' has no messages")
-        t = np.asarray(ts)
-        arr = np.asarray(rows, dtype=float)
-        t, arr = self._finite_rows(topic, t, arr, "wrench")
-        order = np.argsort(t, kind="stable")
-        t, arr = t[order], arr[order]
+        t, arr = self._sorted_rows(
+            topic, lambda msg: (*vec3(msg.wrench.force), *vec3(msg.wrench.torque)), "wrench"
+        )
         pt, planar = self._pose_arrays()
         k = np.clip(np.searchsorted(pt, t, side="right") - 1, 0, len(pt) - 1)
         theta = planar[k, 2]
