@@ -1077,6 +1077,10 @@ def _command_intervals(events: list[Any], t_ref: float, t_end: float) -> list[di
     for rec in open_.values():  # still running when the log ends
         rec["t_stop"] = t_end
         rec["truncated"] = True
+    for rec in out:  # stopped by the end of the recording before its planned duration
+        ran = rec["t_stop"] - rec["t_start"]
+        if rec["t_stop"] >= t_end - 0.05 and ran < rec["duration"] - 0.05:
+            rec["truncated"] = True
     return out
 
 

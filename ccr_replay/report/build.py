@@ -169,8 +169,9 @@ def _traces_section(arc: Archive) -> Section:
         else:
             sec.figures.append(("traces", fig))
     if not ests:
-        sec.missing.append("no kinematic or vision estimate in this run (those stages were not "
-                           "enabled or are not available yet): truth traces only")
+        sec.missing.append("no θ_o/s_h/s_g estimate in this run (the kinematic estimator is "
+                           "not enabled or not available yet; the vision heuristic estimates "
+                           "vertices only): truth traces only")
     if truth is not None and ests:
         fig = figs.error_boxplot_figure(ts, [(e, truth) for e in ests])
         if fig is not None:
