@@ -294,17 +294,15 @@ def build_scene(sc: Scenario, camera_xml: str = "") -> Scene:
     walls: dict[str, float] = {}
     wall_xml = []
     hw = 0.5 * env.wall_height
-    if env.wall_left is not None:
-        walls["wall_left"] = float(env.wall_left)
+    # each wall a 4 cm thick box whose inner face is at x = wall_x (its centre 2 cm outside)
+    for name, wall_x, outward in (("wall_left", env.wall_left, -1.0),
+                                  ("wall_right", env.wall_right, 1.0)):
+        if wall_x is None:
+            continue
+        walls[name] = float(wall_x)
         wall_xml.append(
-            f'<geom name="wall_left" type="box" size="{_vec(0.02, _DEPTH, hw)}" '
-            f'pos="{_vec(env.wall_left - 0.02, 0, env.ground_height + hw)}" '
-            f'rgba="{_WALL_RGBA}" contype="0" conaffinity="0"/>')
-    if env.wall_right is not None:
-        walls["wall_right"] = float(env.wall_right)
-        wall_xml.append(
-            f'<geom name="wall_right" type="box" size="{_vec(0.02, _DEPTH, hw)}" '
-            f'pos="{_vec(env.wall_right + 0.02, 0, env.ground_height + hw)}" '
+            f'<geom name="{name}" type="box" size="{_vec(0.02, _DEPTH, hw)}" '
+            f'pos="{_vec(wall_x + outward * 0.02, 0, env.ground_height + hw)}" '
             f'rgba="{_WALL_RGBA}" contype="0" conaffinity="0"/>')
 
     def pair(g1: str, g2: str, mu: float) -> str:
