@@ -937,6 +937,10 @@ def run_pipeline(
         for k, v in _associate(out_s.table, t_abs, gap, offset).items():
             cols[f"{spec.prefix}_{k}"] = v
         stage_status[spec.name]["summary"] = jsonable(out_s.summary)
+        if spec.name == "groundtruth" and not out_s.summary.get("gt_frames"):
+            notes.append(f"ground truth: the object's tag was never detected in "
+                         f"{out_s.summary.get('frames', 0)} frames (is the shape "
+                         f"'{pp.shape}' right?); the simulator oracle, when logged, is the truth")
     oracle = _oracle_table(oracle_rows)
     if oracle is not None:
         for k, v in _associate(oracle, t_abs, pp.max_gap_estimator).items():
@@ -1175,11 +1179,26 @@ def _vertex_errors(ts: pd.DataFrame, outputs: dict[str, StageOutput], t_ref: flo
     return error_stats(errs).to_dict()
 
 
+def _sources_with_data(ts: pd.DataFrame) -> set[str]:
+    """Column prefixes (gt, oracle, fr, ...) with at least one value (an empty GT — tag never
+    seen — does not count as a truth)."""
+    out = set()
+    for c in ts.columns:
+        if "_" not in c:
+            continue
+        s = ts[c]
+        if s.dtype == object:
+            if s.notna().any():
+                out.add(c.split("_", 1)[0])
+        elif np.isfinite(pd.to_numeric(s, errors="coerce").to_numpy(float)).any():
+            out.add(c.split("_", 1)[0])
+    return out
+
+
 def _metrics(ts: pd.DataFrame, outputs: dict[str, StageOutput],
              oracle: pd.DataFrame | None, t_ref: float = 0.0) -> dict[str, Any]:
     """All metrics of a run (DESIGN §9): scores of each estimate against the best truth."""
-    cols = set(ts.columns)
-    sources = {c.split("_", 1)[0] for c in cols if "_" in c}
+    sources = _sources_with_data(ts)
     truth = "gt" if "gt" in sources else ("oracle" if "oracle" in sources else None)
     scores: dict[str, Any] = {}
     if "gt" in sources and "oracle" in sources:
@@ -1191,7 +1210,7 @@ def _metrics(ts: pd.DataFrame, outputs: dict[str, StageOutput],
                 scores[f"{cand}_vs_oracle"] = score_source(ts, cand, "oracle")
     for cand in ("vis", "kin"):
         ve = _vertex_errors(ts, outputs, t_ref, cand)
-        if ve is not None:
+        if ve is not None and ve["n"]:
             scores.setdefault(f"{cand}_vs_gt", {"rows": 0, "errors": {}, "modes": {},
                                                 "geometries": {}})["errors"]["vertices"] = ve
     metrics: dict[str, Any] = {"truth": truth, "scores": scores}

@@ -87,9 +87,13 @@ def _sources(ts_cols: list[str]) -> set[str]:
     return {c.split("_", 1)[0] for c in ts_cols if "_" in c}
 
 
-def _truth_source(cols: list[str]) -> str | None:
+def _truth_source(cols: list[str], ts: Any = None) -> str | None:
+    """"gt" if the camera ground truth has values, else "oracle" if logged, else None."""
     for src in ("gt", "oracle"):
-        if any(c.startswith(f"{src}_") for c in cols):
+        mine = [c for c in cols if c.startswith(f"{src}_")]
+        if not mine:
+            continue
+        if ts is None or any(ts[c].notna().any() for c in mine):
             return src
     return None
 
@@ -154,7 +158,7 @@ def _traces_section(arc: Archive) -> Section:
                   "Object angle θ_o, hand sliding s_h and ground sliding s_g. Truth black, "
                   "estimates blue; grey bands: the primitive commanded that variable to change.")
     cols = list(ts.columns)
-    truth = _truth_source(cols)
+    truth = _truth_source(cols, ts)
     ests = [s for s in ("kin", "vis") if f"{s}_theta_o" in cols or f"{s}_s_hand" in cols]
     if truth is None:
         sec.missing.append("no ground truth: the log has no camera frames with the object tag, "
@@ -195,7 +199,7 @@ def _control_section(arc: Archive) -> Section:
                   "Control error (target − truth) during each primitive that commanded Δθ_o, "
                   "Δs_h or Δs_g, and how much of each commanded increment was realised.")
     commands = res.get("commands") or []
-    truth = _truth_source(list(ts.columns))
+    truth = _truth_source(list(ts.columns), ts)
     if not commands:
         sec.missing.append("no commands (/ccr/command) in this log")
         return sec
@@ -367,7 +371,7 @@ def _gt_accuracy_section(arc: Archive) -> Section:
     if not any(c.startswith("oracle_") for c in cols):
         sec.missing.append("no simulator oracle (/ccr/sim/state) in this log")
         return sec
-    if not any(c.startswith("gt_") for c in cols):
+    if _truth_source([c for c in cols if c.startswith("gt_")], ts) is None:
         sec.missing.append("no camera ground truth in this log (no camera, or the tag was "
                            "never detected)")
         return sec

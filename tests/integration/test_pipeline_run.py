@@ -244,3 +244,22 @@ def test_bad_input_one_line_exit_2(case, tmp_path, scripted_log):
     assert len(lines) == 1 and needle in lines[0], err
     assert not (tmp_path / "o").exists()
     assert scripted_log.stat().st_mtime_ns == before
+
+
+def test_tag_never_detected_falls_back_to_the_oracle(tmp_path):
+    # The demo fixture's object is the triangle (tag 11); claiming a square (another tag id)
+    # means the tag is never found: the run still completes, says so, and scores against the
+    # oracle instead of an empty ground truth.
+    demo = Path(__file__).resolve().parents[2] / "datasets/fixtures/triangle_mixed_short.mcap"
+    cfg = resolve_config(None, [
+        parse_override("pipeline.shape='square'"),
+        parse_override("pipeline.stages=['groundtruth', 'friction']"),
+        parse_override("pipeline.report=false"),
+        {"pipeline": {"cache_dir": str(tmp_path / "cache")}},
+    ])
+    res = run_pipeline(demo, tmp_path / "out", cfg).results
+    assert res["stages"]["groundtruth"]["summary"]["gt_frames"] == 0
+    assert any("never detected" in n for n in res["notes"])
+    assert res["metrics"]["truth"] == "oracle"
+    assert "fr_vs_oracle" in res["metrics"]["scores"]
+    assert "fr_vs_gt" not in res["metrics"]["scores"]
