@@ -177,13 +177,16 @@ def _cli(*args, **kw):
 def test_sigint_leaves_no_archive_and_rerun_works(scripted_log, tmp_path):
     out = tmp_path / "reports" / "scripted"
     p = _cli("run", str(scripted_log), "--out", str(out), "--quiet")
-    # Interrupt while the archive is being assembled (its temporary folder exists): the worst
-    # moment, with a half-written archive on disk.
+    # Interrupt while the archive is being assembled — its temporary folder holds the results
+    # but the report (seconds of work) is not finished: the worst moment, a half-written
+    # archive on disk, and far from the final rename.
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and p.poll() is None:
-        if out.parent.exists() and any(".tmp-" in q.name for q in out.parent.iterdir()):
+        tmps = [q for q in out.parent.iterdir() if ".tmp-" in q.name] if out.parent.exists() \
+            else []
+        if tmps and (tmps[0] / "timeseries.parquet").exists():
             break
-        time.sleep(0.02)
+        time.sleep(0.01)
     assert p.poll() is None, "run finished before it could be interrupted"
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
