@@ -65,7 +65,9 @@ def _main() -> None:
 def run() -> None:
     """Console-script entry: run the app, mapping library errors to exit code 2."""
     try:
-        app(standalone_mode=False)
+        # In non-standalone mode a command's `typer.Exit(code)` (and an interrupt that the
+        # framework caught) comes back as the return value: pass it on as the exit status.
+        status = app(standalone_mode=False)
     except CcrReplayError as exc:
         print(f"ccr-replay: error: {exc}", file=sys.stderr)
         sys.exit(2)
@@ -86,6 +88,8 @@ def run() -> None:
             exc.show()
             sys.exit(2)
         raise
+    if isinstance(status, int) and status != 0:
+        sys.exit(status)
 
 
 if __name__ == "__main__":
