@@ -39,6 +39,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from scipy import ndimage
 
@@ -148,26 +149,45 @@ def seed_lattice_points(
 
 
 @functools.lru_cache(maxsize=8)
-def _neighbour_table(nh: int, nw: int) -> np.ndarray:
-    """(nh·nw, 4) flat indices of the 4-neighbours (up, down, left, right) of each lattice
-    point; a missing neighbour (off the lattice) points to the sentinel index nh·nw."""
-    n = nh * nw
-    idx = np.arange(n).reshape(nh, nw)
-    table = np.full((nh, nw, 4), n, dtype=np.int64)
-    table[1:, :, 0] = idx[:-1, :]
-    table[:-1, :, 1] = idx[1:, :]
-    table[:, 1:, 2] = idx[:, :-1]
-    table[:, :-1, 3] = idx[:, 1:]
-    table = table.reshape(n, 4)
-    table.flags.writeable = False
-    return table
+def _padded_state(nh: int, nw: int) -> bytes:
+    """Flood-fill state template over the lattice padded by one point on each side
+    (row-major, width nw + 2): 0 untested inside, 2 ("tested, rejected") on the padding, so that
+    the 4-neighbours p ± 1, p ± (nw + 2) of an inside point need no bounds check."""
+    st = np.full((nh + 2, nw + 2), 2, dtype=np.uint8)
+    st[1:-1, 1:-1] = 0
+    return st.tobytes()
 
 
-def _lattice_colours(image: np.ndarray, stride: int) -> tuple[np.ndarray, int, int]:
-    """(nh·nw, 3) float64 BGR colours of the lattice points (raster order), nh, nw."""
-    lat = image[::stride, ::stride]
-    nh, nw = lat.shape[:2]
-    return lat.reshape(-1, 3).astype(np.float64), nh, nw
+class _Lattice:
+    """The lattice colours of one image: `u8` (nh, nw, 3) uint8 BGR (raster order), `padded`
+    the same as bytes padded by one black point on each side (width nw + 2, 3 bytes a point),
+    `flat` (nh·nw, 3) float64 (computed on first use)."""
+
+    __slots__ = ("_flat", "nh", "nw", "padded", "u8")
+
+    def __init__(self, image: np.ndarray, stride: int):
+        h, w = image.shape[:2]
+        nh = (h - 1) // stride + 1
+        nw = (w - 1) // stride + 1
+        if stride > 1 and nh * stride == h and nw * stride == w:
+            # nearest-neighbour decimation by an exact integer factor picks pixel (jδ, iδ):
+            # the same values as image[::δ, ::δ], about twice as fast as the strided copy
+            u8 = cv2.resize(image, (nw, nh), interpolation=cv2.INTER_NEAREST)
+        else:
+            u8 = np.ascontiguousarray(image[::stride, ::stride])
+        self.u8 = u8
+        self.nh, self.nw = nh, nw
+        pad = np.zeros((nh + 2, nw + 2, 3), dtype=np.uint8)
+        pad[1:-1, 1:-1] = u8
+        self.padded = pad.tobytes()
+        self._flat: np.ndarray | None = None
+
+    @property
+    def flat(self) -> np.ndarray:
+        """(nh·nw, 3) float64 BGR colours, raster order."""
+        if self._flat is None:
+            self._flat = self.u8.reshape(-1, 3).astype(np.float64)
+        return self._flat
 
 
 def flood_fill(
@@ -175,59 +195,105 @@ def flood_fill(
     seeds: np.ndarray,
     stride: int,
     distance: float,
-    lattice: tuple[np.ndarray, int, int] | None = None,
+    lattice: _Lattice | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Steps 2–3: the wave-by-wave sparse flood fill.
 
-    lattice: `_lattice_colours(image, stride)` when already computed (several seeds).
+    lattice: `_Lattice(image, stride)` when already computed (several seeds).
     Returns (accepted mask over the lattice (nh, nw) bool, seed_accepted (S,) bool,
     final blob mean colour (3,) float64 — NaN when no seed was accepted).
+
+    A blob has a few hundred lattice points tested over tens of waves, so the fill runs on
+    plain ints and floats over a padded byte lattice: numpy's fixed cost per call would
+    dominate (same float operations as the reference: d² = d₀² + d₁² + d₂², d = colour − mean;
+    the sums are exact integers, the mean their correctly rounded quotient).
     """
-    flat, nh, nw = lattice if lattice is not None else _lattice_colours(image, stride)
-    n = nh * nw
+    lat = lattice if lattice is not None else _Lattice(image, stride)
+    nh, nw = lat.nh, lat.nw
+    wp = nw + 2
     thr2 = float(distance) * float(distance)
-    table = _neighbour_table(nh, nw)
-    state = np.zeros(n + 1, dtype=np.int8)  # 0 untested, 1 accepted, 2 tested and rejected
-    state[n] = 2  # the sentinel: off the lattice
-    claim = np.empty(n + 1, dtype=np.int64)
-    seed_idx = (seeds[:, 1] // stride) * nw + seeds[:, 0] // stride
-    seed_col = flat[seed_idx]
+    col = lat.padded
+    st = bytearray(_padded_state(nh, nw))  # 0 untested, 1 accepted, 2 rejected, 3 queued
+    si = seeds[:, 1] // stride
+    sj = seeds[:, 0] // stride
+    seed_col = lat.u8[si, sj].astype(np.float64)
     med = np.median(seed_col, axis=0)
     seed_ok = np.square(seed_col - med).sum(axis=1) <= thr2
-    state[seed_idx] = 2
-    frontier = seed_idx[seed_ok]
-    state[frontier] = 1
-    total = flat[frontier].sum(axis=0)
-    count = int(frontier.size)
+    pidx = ((si + 1) * wp + sj + 1).tolist()
+    wave = []
+    t0 = t1 = t2 = 0
+    for p in pidx:
+        st[p] = 2
+    for p, ok in zip(pidx, seed_ok.tolist(), strict=True):
+        if ok:
+            st[p] = 1
+            wave.append(p)
+            o = 3 * p
+            t0 += col[o]
+            t1 += col[o + 1]
+            t2 += col[o + 2]
+    count = len(wave)
     if count == 0:
         return np.zeros((nh, nw), dtype=bool), seed_ok, np.full(3, np.nan)
-    mean = total / count
-    while True:
-        cand = table[frontier].ravel()
-        cand = cand[state[cand] == 0]
-        if cand.size == 0:
-            break
-        # de-duplicate without sorting: the last writer of each index claims it
-        order = np.arange(cand.size)
-        claim[cand] = order
-        cand = cand[claim[cand] == order]
-        c = flat[cand]
-        d = c - mean
-        ok = np.square(d, out=d).sum(axis=1) <= thr2
-        state[cand] = 2 - ok.view(np.int8)  # 1 accepted, 2 rejected
-        frontier = cand[ok]
-        if frontier.size == 0:
-            break
-        # integer-valued colours: the float64 sums are exact, in any order
-        total = total + c[ok].sum(axis=0)
-        count += int(frontier.size)
-        mean = total / count
-    return state[:n].reshape(nh, nw) == 1, seed_ok, mean
+    m0, m1, m2 = t0 / count, t1 / count, t2 / count
+    while wave:
+        cands = []
+        for p in wave:
+            for q in (p - wp, p + wp, p - 1, p + 1):
+                if st[q] == 0:
+                    st[q] = 3
+                    cands.append(q)
+        wave = []
+        for q in cands:
+            o = 3 * q
+            c0 = col[o]
+            c1 = col[o + 1]
+            c2 = col[o + 2]
+            d0 = c0 - m0
+            d1 = c1 - m1
+            d2 = c2 - m2
+            if d0 * d0 + d1 * d1 + d2 * d2 <= thr2:
+                st[q] = 1
+                wave.append(q)
+                t0 += c0
+                t1 += c1
+                t2 += c2
+            else:
+                st[q] = 2
+        if wave:
+            count += len(wave)
+            m0, m1, m2 = t0 / count, t1 / count, t2 / count
+    state = np.frombuffer(bytes(st), dtype=np.uint8).reshape(nh + 2, wp)[1:-1, 1:-1]
+    return state == 1, seed_ok, np.array([m0, m1, m2])
+
+
+def _dilate4(mask: np.ndarray, steps: int) -> np.ndarray:
+    """`mask` grown by `steps` 4-neighbour steps (Manhattan), within its own extent."""
+    grown = mask.copy()
+    for _ in range(steps):
+        g = grown.copy()
+        g[1:, :] |= grown[:-1, :]
+        g[:-1, :] |= grown[1:, :]
+        g[:, 1:] |= grown[:, :-1]
+        g[:, :-1] |= grown[:, 1:]
+        grown = g
+    return grown
+
+
+def _bbox(mask: np.ndarray, margin: int) -> tuple[slice, slice] | None:
+    """Rows and columns of the mask's bounding box grown by `margin`, clipped to the mask."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    nh, nw = mask.shape
+    return (slice(max(int(rows[0]) - margin, 0), min(int(rows[-1]) + margin + 1, nh)),
+            slice(max(int(cols[0]) - margin, 0), min(int(cols[-1]) + margin + 1, nw)))
 
 
 def merge_split_face(
     mask: np.ndarray,
-    lattice: tuple[np.ndarray, int, int],
+    lattice: _Lattice,
     mean: np.ndarray,
     distance: float,
     steps: int,
@@ -239,22 +305,21 @@ def merge_split_face(
     A large tag can split the face: the lattice cannot pass strips narrower than about δ
     between the tag's quiet zone and the object's edges (a 15 cm triangle with a 45 mm tag).
     """
-    flat, nh, nw = lattice
+    nh, nw = lattice.nh, lattice.nw
     thr2 = float(distance) * float(distance)
-    grown = mask.copy()
-    for _ in range(steps):
-        g = grown.copy()
-        g[1:, :] |= grown[:-1, :]
-        g[:-1, :] |= grown[1:, :]
-        g[:, 1:] |= grown[:, :-1]
-        g[:, :-1] |= grown[:, 1:]
-        grown = g
+    box = _bbox(mask, steps)
+    if box is None:
+        return mask
+    # the blob grown by `steps` lies inside its bounding box grown by `steps`
+    sub = mask[box]
+    grown_sub = _dilate4(sub, steps)
     # fast exit (same result): no same-colour point in the ring around the blob
-    ring = np.flatnonzero(grown & ~mask)
-    d = flat[ring] - mean
+    d = lattice.u8[box][grown_sub & ~sub].astype(np.float64) - mean
     if not np.any(np.square(d, out=d).sum(axis=1) <= thr2):
         return mask
-    d = flat - mean
+    grown = np.zeros_like(mask)
+    grown[box] = grown_sub
+    d = lattice.flat - mean
     col = (np.square(d, out=d).sum(axis=1) <= thr2).reshape(nh, nw)
     labels, n = ndimage.label(col & ~mask)
     if n == 0:
@@ -270,20 +335,31 @@ def merge_split_face(
 def boundary_lattice_points(mask: np.ndarray, stride: int) -> np.ndarray:
     """Step 4: (B, 2) int accepted lattice points with an in-image 4-neighbour outside the
     blob — unaccepted and 4-connected through unaccepted points to the lattice border. Holes
-    (the tag, a highlight) are inside a convex object: their rims are not boundary."""
-    labels, n = ndimage.label(~mask)  # 4-connected components of the unaccepted points
+    (the tag, a highlight) are inside a convex object: their rims are not boundary.
+
+    Computed on the blob's bounding box grown by one point (clipped to the lattice): every
+    point outside the box is unaccepted and connected to the border outside the box, so an
+    unaccepted point in the box reaches the lattice border iff it reaches the box's edge.
+    """
+    box = _bbox(mask, 1)
+    if box is None:
+        return _EMPTY_I
+    sub = mask[box]
+    labels, n = ndimage.label(~sub)  # 4-connected components of the unaccepted points
     exterior = np.zeros(n + 1, dtype=bool)
     for edge in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
         exterior[edge] = True
     exterior[0] = False  # label 0: accepted points
     outside = exterior[labels]
-    out = np.zeros_like(mask)
+    out = np.zeros_like(sub)
     out[1:, :] |= outside[:-1, :]
     out[:-1, :] |= outside[1:, :]
     out[:, 1:] |= outside[:, :-1]
     out[:, :-1] |= outside[:, 1:]
-    out &= mask
+    out &= sub
     i, j = np.nonzero(out)
+    i += box[0].start
+    j += box[1].start
     return np.column_stack([j * stride, i * stride]).astype(np.int64)
 
 
@@ -438,7 +514,7 @@ def run_heuristic(
                 continue
         seeds = seed_lattice_points((cand[0], cand[1]), (h, w), stride, sp.seed_radius)
         if lattice is None:
-            lattice = _lattice_colours(image, stride)
+            lattice = _Lattice(image, stride)
         mask, seed_ok, mean = flood_fill(
             image, seeds, stride, params.color_distance, lattice=lattice
         )
