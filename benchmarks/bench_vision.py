@@ -11,6 +11,7 @@ waiting for a core. The baseline is the reference, measured in the same run on t
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -25,7 +26,7 @@ from vision_reference import reference_heuristic  # noqa: E402
 from ccr_replay.model.hull import OnlineHullEstimator  # noqa: E402
 from ccr_replay.vision import VisionEstimator, VisionParams, run_heuristic  # noqa: E402
 from ccr_replay.vision.heuristic import flood_fill, random_tests  # noqa: E402
-from ccr_replay.vision.hull_adapter import _CHUNK, hull_params  # noqa: E402
+from ccr_replay.vision.hull_adapter import _CHUNK, _DENSE, hull_params  # noqa: E402
 
 
 def _synthetic_cases() -> list[tuple[np.ndarray, np.ndarray, dict]]:
@@ -117,7 +118,7 @@ def main(argv: list[str]) -> int:
     def feed(img, r):
         e = OnlineHullEstimator(hp)
         q = (r.hull_points - r.centroid_px) @ e.directions.T
-        e.filter.update_many(q, chunk=_CHUNK)
+        e.filter.update_many(q, chunk=_CHUNK, dense_per_round=_DENSE)
         return e
 
     feeds = [feed(img, r) for img, r in results]
@@ -133,6 +134,22 @@ def main(argv: list[str]) -> int:
         print(f"  {name:32}{_time(fn, results, 5)[1]:8.2f}")
     print(f"  points fed to the hull: {np.mean([len(r.hull_points) for _, r in results]):.0f}"
           " per frame")
+
+    # the hull feed's speed settings (hull_adapter._CHUNK, _DENSE); the boundaries are the same
+    print("hull feed settings (CPU ms/frame; identical boundaries for every setting):")
+    ref_b = [feed(img, r).filter.values for img, r in results]
+    for dense in (None, math.inf):
+        for chunk in (64, 128, 192):
+            def feed_with(img, r, chunk=chunk, dense=dense):
+                e = OnlineHullEstimator(hp)
+                e.filter.update_many((r.hull_points - r.centroid_px) @ e.directions.T,
+                                     chunk=chunk, dense_per_round=dense)
+                return e
+            same_b = all(np.array_equal(feed_with(img, r).filter.values, b)
+                         for (img, r), b in zip(results, ref_b, strict=True))
+            label = f"chunk {chunk}, dense {'model default' if dense is None else dense}"
+            print(f"  {label:32}{_time(feed_with, results, 5)[1]:8.2f}"
+                  f"{'' if same_b else '  DIFFERENT boundaries'}")
     return 0
 
 

@@ -116,6 +116,10 @@ class BoundaryFilter:
     #: points per frame) is fastest at 32–128 (64: about 2× faster than 512), the friction
     #: batches (64 directions, α = 0.05, 200 points) at 256–512.
     CHUNK_PER_CHANNEL = 4
+    #: `update_many` steps all channels at once (one numpy round per candidate rank) when a
+    #: chunk has more than this many candidates per round, else candidate by candidate in
+    #: plain floats; speed only, the result is the same.
+    DENSE_PER_ROUND = 8
 
     def __init__(self, n_channels: int, alpha: float, step_ratio: int, warmup_samples: int):
         self.alpha = float(alpha)
@@ -174,7 +178,9 @@ class BoundaryFilter:
         np.minimum(step, step_max, out=step)
         b += step
 
-    def update_many(self, q: ArrayLike, chunk: int | None = None) -> NDArray[np.float64]:
+    def update_many(
+        self, q: ArrayLike, chunk: int | None = None, dense_per_round: float | None = None
+    ) -> NDArray[np.float64]:
         """Feed (n, k) samples in order; bit-identical boundaries to n calls to `update`.
 
         The warm-up samples are one vectorised pass (`_warmup_block`). After the warm-up the
@@ -184,9 +190,11 @@ class BoundaryFilter:
         the samples above it are stepped through, in time order per channel, with the running
         max/min taken by cumulative reductions. Smaller chunks find fewer such candidates (the
         boundaries are fresher) at a higher fixed cost per chunk; the result does not depend on
-        the chunk size.
+        the chunk size. `dense_per_round` (default `DENSE_PER_ROUND`; `math.inf`: always
+        candidate by candidate) picks how a chunk's candidates are stepped; speed only.
         """
         chunk = self.CHUNK_PER_CHANNEL * len(self.values) if chunk is None else int(chunk)
+        dense = self.DENSE_PER_ROUND if dense_per_round is None else dense_per_round
         if chunk < 1:
             raise HullError(f"update_many: 'chunk' must be >= 1, got {chunk}")
         q = np.asarray(q, dtype=float).reshape(-1, len(self.values))
@@ -211,7 +219,7 @@ class BoundaryFilter:
                 smax = (cmax[rows, cols] - cmin[rows, cols]) * inv[rows]
                 counts_j = np.bincount(cols, minlength=len(b))
                 n_rounds = int(counts_j.max())
-                if len(rows) > 8 * n_rounds:
+                if len(rows) > dense * n_rounds:
                     # dense: step all channels at once, the r-th candidate of each per round
                     # (padding q = −inf, Δ_max = 0 leaves b unchanged)
                     first = np.concatenate([[0], np.cumsum(counts_j)[:-1]])
@@ -566,14 +574,17 @@ class OnlineHullEstimator:
         x, y = np.asarray(point, dtype=float).reshape(2)
         self.filter.update(self._cos * x + self._sin * y)
 
-    def add_many(self, points: ArrayLike, chunk: int | None = None) -> None:
+    def add_many(
+        self, points: ArrayLike, chunk: int | None = None, dense_per_round: float | None = None
+    ) -> None:
         """Feed (n, 2) points in order: bit-identical boundaries to n calls to `add`, much
         faster. q = n̂_j·p is the same element-wise x·cos θ_j + y·sin θ_j in both (no matrix
         product, whose summation order may differ); `chunk`: see `BoundaryFilter.update_many`
-        (default 4 × directions; it changes the speed, not the result)."""
+        (default 4 × directions) and `dense_per_round`: see `BoundaryFilter.update_many`; they
+        change the speed, not the result."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         q = p[:, :1] * self._cos + p[:, 1:] * self._sin
-        self.filter.update_many(q, chunk=chunk)
+        self.filter.update_many(q, chunk=chunk, dense_per_round=dense_per_round)
 
     def build(self, floor: float | None = None) -> HullEstimate | None:
         """The current estimate (None while no bounded polygon with three edges exists).

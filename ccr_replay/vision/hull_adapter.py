@@ -7,6 +7,8 @@ batched feed (`OnlineHullEstimator.add_many`, bit-identical to feeding them one 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ccr_replay.model.hull import HullParams, OnlineHullEstimator
@@ -14,10 +16,13 @@ from ccr_replay.vision.params import VisionParams
 
 __all__ = ["fit_hull_px", "hull_params"]
 
-#: `add_many` chunk for ~470 points per frame, 16 directions, α = 0.9 (measured on the
-#: triangle_mixed fixture, CPU ms/frame of the feed: 0.95 at 32, 0.90 at 48, 0.93 at 64, 1.01 at
-#: 96, 2.5 at 512); the result does not depend on it.
-_CHUNK = 64
+#: `add_many` chunk and dense threshold for ~470 points per frame, 16 directions, α = 0.9
+#: (measured on the triangle_mixed fixture, CPU ms/frame of the feed, printed by
+#: `benchmarks/bench_vision.py LOG`): candidate by candidate in plain floats
+#: (`_DENSE = inf`) is 0.6–0.7 at chunks 96–192 against 0.95–1.0 with the model's default
+#: channel-parallel rounds at 32–64; the result does not depend on either.
+_CHUNK = 128
+_DENSE = math.inf
 
 
 def hull_params(params: VisionParams) -> HullParams:
@@ -39,6 +44,6 @@ def fit_hull_px(points: np.ndarray, params: VisionParams) -> np.ndarray | None:
     if len(points) < 3:
         return None
     est = OnlineHullEstimator(hull_params(params))
-    est.add_many(points, chunk=_CHUNK)
+    est.add_many(points, chunk=_CHUNK, dense_per_round=_DENSE)
     poly = est.build()
     return None if poly is None else poly.vertices

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 import pytest
@@ -40,6 +42,30 @@ def test_fit_hull_equals_one_by_one_feed() -> None:
         np.testing.assert_allclose(
             fit_hull_px(pts, VisionParams()), one_by_one.vertices, rtol=0, atol=1e-6
         )
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 128, 10_000])
+@pytest.mark.parametrize("dense", [0.0, 8.0, math.inf])
+def test_vision_feed_settings_are_bit_identical_to_add(chunk: int, dense: float) -> None:
+    """The vision feed's chunk and dense threshold (`hull_adapter._CHUNK`, `_DENSE`) only
+    change the speed: every combination — dense 0 steps every chunk channel-parallel, inf
+    always candidate by candidate — gives exactly (==, no tolerance) the boundaries of feeding
+    the points one by one with `add`. Points: a noisy blob boundary in raster order plus
+    scattered tests, like a frame's (boundaries rise monotonically, then jump)."""
+    rng = np.random.default_rng(3)
+    ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, 300))
+    ring = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(40.0, 60.0, (300, 1))
+    pts = np.concatenate([ring[np.lexsort((ring[:, 0], ring[:, 1]))],
+                          rng.normal(0.0, 30.0, (200, 2))])
+    hp = hull_params(VisionParams())
+    one = OnlineHullEstimator(hp)
+    for p in pts:
+        one.add(p)
+    many = OnlineHullEstimator(hp)
+    many.add_many(pts, chunk=chunk, dense_per_round=dense)
+    assert many.n_samples == one.n_samples == len(pts)
+    assert np.array_equal(many.offsets, one.offsets)
+    assert np.array_equal(many.filter.running_max, one.filter.running_max)
 
 
 def test_square_points_give_a_square() -> None:
