@@ -1,8 +1,8 @@
 """The App. B vision heuristic on one image: seed → sparse flood fill → boundary → random tests →
 App. A hull → polygon in pixels (thesis App. B; DESIGN §7).
 
-The algorithm, exactly (the reference implementation in `tests/unit/vision/reference.py` follows
-the same steps with plain Python loops; both must agree point for point):
+The algorithm, exactly (the reference implementation in `tests/unit/vision/vision_reference.py`
+follows the same steps with plain Python loops; both must agree point for point):
 
 1. Lattice: the pixels (x, y) = (jδ, iδ), i, j ≥ 0, inside the image (δ = scaled stride).
 2. Seeds: the lattice points within `seed_radius` of the seed pixel (raster order); if there are
