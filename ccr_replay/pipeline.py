@@ -18,11 +18,14 @@ angles, no values across gaps). Column prefixes: `gt` ground truth, `fr` frictio
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import hashlib
 import importlib
 import importlib.metadata
 import math
+import multiprocessing
+import os
 import platform
 import re
 import sys
@@ -105,6 +108,10 @@ class PipelineParams:
     vision_every: run the vision heuristic on every n-th camera frame only [-].
     table51: the Table 5.1 trial of this log ("wall_pivot", "triangle_pivot", "object_corner");
         "" = from the fixture's scenario description, "none" = not a Table 5.1 trial.
+    workers: processes for the camera work [-]; 0 = auto (min(2, CPU count)), 1 = serial.
+        With ≥ 2, a cold tag-detection pass runs in a separate process (it decodes its own
+        frames, in the same order and with the same ROI-tracking history as the serial pass,
+        so the detections are identical) while the main process runs the other stages.
     """
 
     profile: str = "sim"
@@ -121,6 +128,14 @@ class PipelineParams:
     report: bool = True
     vision_every: int = 1
     table51: str = ""
+    workers: int = 0
+
+
+def resolved_workers(pp: PipelineParams) -> int:
+    """`pp.workers`, with 0 (auto) resolved to min(2, CPU count); never below 1."""
+    if pp.workers > 0:
+        return int(pp.workers)
+    return max(1, min(2, os.cpu_count() or 1))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -233,6 +248,8 @@ class StageContext:
     camera_info: `ccr_replay.io` CameraInfo or None; camera_in_plane: 4×4 T_P←camera_optical or
     None; shape: shape name ("" if unknown); duration: log duration [s]; profile: profile name;
     detection_cache: a cache view of this log's tag detections (or None), opened by the caller.
+    detection_prepass: a pre-pass (`result()` → the cold tag detections of every frame by
+        index, and the detector calls; computed in another process), or None: serial detection.
     """
 
     camera_info: Any
@@ -242,6 +259,7 @@ class StageContext:
     profile: str
     detection_cache: Any = None
     vision_every: int = 1
+    detection_prepass: Any = None
 
 
 @dataclasses.dataclass
@@ -423,14 +441,39 @@ class _GroundTruthStage:
                                     cache=ctx.detection_cache)
         self._cache = ctx.detection_cache
         self._poses: list[tuple[float, float, float, float]] = []
+        self._prepass = (ctx.detection_prepass if self._gt.camera is not None
+                         and self._gt.T_P_cam is not None else None)
+        self._pending: list[tuple[int, float]] = []
 
     def update(self, sample: Any) -> None:
         if hasattr(sample, "image"):
-            self._gt.update_frame(sample)
+            if self._prepass is not None:
+                # detected in the pre-pass process: only the frame's place is kept here
+                self._pending.append((int(sample.index), float(sample.t)))
+            else:
+                self._gt.update_frame(sample)
         else:
             self._poses.append((sample.t, sample.x_h, sample.y_h, sample.theta_h))
 
+    def _apply_prepass(self) -> None:
+        """Feed the pre-pass detections in the order the frames were streamed (as the serial
+        path would have, detection by detection, including the cache puts and counters)."""
+        dets_list, calls = self._prepass.result(self._pending)
+        for (index, t), dets in zip(self._pending, dets_list, strict=True):
+            if self._cache is not None:
+                self._cache.get(index)  # the miss the serial path counts
+            if dets is None:  # undecodable frame (or missing from the pre-pass)
+                self._gt.update_no_image(index, t)
+                continue
+            if self._cache is not None:
+                self._cache.put(index, dets)
+            self._gt.update_detections(index, t, dets)
+        self._gt.detection_calls += calls
+        self._pending = []
+
     def finish(self) -> StageOutput:
+        if self._prepass is not None:
+            self._apply_prepass()
         hp = np.asarray(self._poses, dtype=float).reshape(-1, 4)
         res = self._gt.finish(hp[:, 0], hp[:, 1:]) if len(hp) >= 2 else self._gt.finish()
         if self._cache is not None and hasattr(self._cache, "flush"):
@@ -760,6 +803,94 @@ def _open_detection_cache(pp: PipelineParams, gt_params: Any, log_path: Path) ->
     return DetectionCache(pp.cache_dir or None).for_log(log_path, gt_params.detector)
 
 
+def _prepass_detections(log_path: str, profile: str, clock: str, detector_params: Any,
+                        order: str = "storage") -> tuple[list[tuple[int, float, Any]], int]:
+    """Tag detections of every camera frame of a log with one detector (so the ROI tracker sees
+    one history), for the serial ground-truth pass to replay. Reads the log itself; runs in a
+    worker process (or inline as the fallback).
+
+    order: "storage" — `PlanarLog.frames()` (only the image topic is read: cheap), or
+    "stream" — the frames of `PlanarLog.stream()` (the serial pass's exact order and indices).
+    Returns ([(frame index in that order, t [s], detections or None if the image could not be
+    decoded)], detector calls).
+    """
+    from ccr_replay.groundtruth.detection import make_detector
+    from ccr_replay.io import open_log
+
+    if multiprocessing.parent_process() is not None:
+        cv2.setNumThreads(1)  # one core for this process: the main process has the other
+    detector = make_detector(detector_params)
+    out: list[tuple[int, float, Any]] = []
+    calls = 0
+    log = open_log(log_path, profile=profile, clock=clock)
+    try:
+        frames = (log.frames() if order == "storage" else
+                  (s for s in log.stream(include_oracle=False) if _sample_kind(s) == "frame"))
+        for frame in frames:
+            try:
+                image = frame.image()
+            except Exception:  # same rule as GroundTruthStage.detect: counted, never fatal
+                image = None
+            dets = None
+            if image is not None:
+                dets = detector.detect(image)
+                calls += 1
+            out.append((int(frame.index), float(frame.t), dets))
+    finally:
+        log.close()
+    return out, calls
+
+
+class _Prepass:
+    """A running detection pre-pass; `result()` waits for it. Should the worker process die
+    (or never start, e.g. a `spawn` child that cannot import the caller's main module), the
+    same pre-pass runs here instead, so the result never depends on the process pool."""
+
+    def __init__(self, future: concurrent.futures.Future | None, args: tuple[Any, ...]) -> None:
+        self._future = future
+        self._args = args
+        self.ran_inline = False
+
+    def result(self, seen: Sequence[tuple[int, float]]) -> tuple[list[Any], int]:
+        """Detections of the frames `seen` (index, t) by the serial pass, in that order."""
+        got: tuple[list[tuple[int, float, Any]], int] | None = None
+        if self._future is not None:
+            try:
+                got = self._future.result()
+            except concurrent.futures.process.BrokenProcessPool:
+                got = None
+        if got is not None:
+            # storage order is the stream's order unless frames were reordered by time:
+            # then (and only then) the times differ and the exact stream-order pass runs
+            times = [t for _, t, _ in got[0]]
+            if times == [t for _, t in seen]:
+                return [d for _, _, d in got[0]], got[1]
+        self.ran_inline = True
+        dets, calls = _prepass_detections(*self._args, order="stream")
+        by_index = {i: d for i, _, d in dets}
+        return [by_index.get(i) for i, _ in seen], calls
+
+
+def _start_prepass(pp: PipelineParams, gt_params: Any, log_path: Path, det_cache: Any,
+                   ) -> tuple[concurrent.futures.Executor | None, _Prepass | None]:
+    """Start the detection pre-pass in a worker process when it can help: ≥ 2 workers and a
+    cold (empty or disabled) detection cache. A partly filled cache keeps the serial path."""
+    if resolved_workers(pp) < 2 or gt_params is None:
+        return None, None
+    if det_cache is not None and len(det_cache) > 0:
+        return None, None
+    # "spawn": a forked child would inherit the parent's OpenCV/BLAS thread pools half-dead.
+    args = (str(log_path), pp.profile, pp.clock, gt_params.detector)
+    ex = concurrent.futures.ProcessPoolExecutor(
+        max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        fut = ex.submit(_prepass_detections, *args)
+    except (RuntimeError, OSError):  # no process could be started: detect in this process
+        ex.shutdown(wait=False, cancel_futures=True)
+        return None, _Prepass(None, args)
+    return ex, _Prepass(fut, args)
+
+
 def _feed(log: Any, stages: list[tuple[StageSpec, Stage]], picker: _FramePicker,
           base_rows: list[Any], pose_rows: list[Any], oracle_rows: list[Any],
           cmd_events: list[Any], _clock: Callable[..., None],
@@ -862,12 +993,40 @@ def run_pipeline(
     duration = float(log_info.get("duration_s") or 0.0)
 
     det_cache = None
+    executor: concurrent.futures.Executor | None = None
+    prepass: _Prepass | None = None
     if has_camera and "groundtruth" in pp.stages:
         det_cache = _open_detection_cache(pp, cfg.stages.get("groundtruth"), log_path)
+        if pp.shape and cam_T is not None:
+            executor, prepass = _start_prepass(pp, cfg.stages.get("groundtruth"), log_path,
+                                               det_cache)
+    cv_threads = cv2.getNumThreads()
+    if executor is not None:
+        # the pre-pass process has a core of its own: OpenCV here leaves it alone
+        cv2.setNumThreads(max(1, cv_threads - 1))
+    try:
+        return _run_with(log, log_path, out, cfg, pp, scene, det_cache, prepass, cam_info,
+                         cam_T, has_camera, duration, log_info, timings, _clock, t_start,
+                         progress, command_line)
+    finally:
+        if executor is not None:
+            cv2.setNumThreads(cv_threads)
+            executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_with(log: Any, log_path: Path, out: Path, cfg: RunConfig, pp: PipelineParams,
+              scene: dict[str, Any] | None, det_cache: Any, prepass: Any, cam_info: Any,
+              cam_T: Any, has_camera: bool, duration: float, log_info: dict[str, Any],
+              timings: dict[str, dict[str, float]], _clock: Callable[..., None],
+              t_start: float, progress: Callable[[float], None] | None,
+              command_line: Sequence[str] | None) -> RunResult:
+    """The rest of `run_pipeline` once the log is open (and the pre-pass, if any, started)."""
+    workers = resolved_workers(pp)
     ctx = StageContext(camera_info=cam_info,
                        camera_in_plane=None if cam_T is None else np.asarray(cam_T, float),
                        shape=pp.shape, duration=duration, profile=pp.profile,
-                       detection_cache=det_cache, vision_every=pp.vision_every)
+                       detection_cache=det_cache, vision_every=pp.vision_every,
+                       detection_prepass=prepass)
     stage_status: dict[str, dict[str, Any]] = {}
     stages: list[tuple[StageSpec, Stage]] = []
     notes: list[str] = []
@@ -1000,14 +1159,16 @@ def run_pipeline(
             "scene": scene,
         }
         arc = Archive(root=tmp, results=results, timeseries=ts)
-        _finalise_timings(results, timings, total_so_far, log_duration)
+        _finalise_timings(results, timings, total_so_far, log_duration, workers,
+                          prepass is not None)
         arc.write()
         tr = time.perf_counter()
         if pp.report:
             build_report(arc)
         # The report shows the timings up to its own start; results.json gets the final ones.
         _clock("report", time.perf_counter() - tr)
-        _finalise_timings(results, timings, time.perf_counter() - t_start, log_duration)
+        _finalise_timings(results, timings, time.perf_counter() - t_start, log_duration,
+                          workers, prepass is not None)
         arc.write()
     return RunResult(out_dir=out, results=jsonable(results), html=out / "report.html",
                      pdf=out / "report.pdf")
@@ -1049,7 +1210,8 @@ class _ShiftedFrame:
 
 
 def _finalise_timings(results: dict[str, Any], timings: dict[str, dict[str, float]],
-                      total: float, log_duration: float) -> None:
+                      total: float, log_duration: float, workers: int = 1,
+                      prepass: bool = False) -> None:
     stages = {}
     for k, v in timings.items():
         calls = int(v["calls"])
@@ -1060,6 +1222,8 @@ def _finalise_timings(results: dict[str, Any], timings: dict[str, dict[str, floa
         "total_s": total,
         "log_duration_s": log_duration,
         "realtime_factor": log_duration / total if total > 0 else None,
+        "workers": workers,
+        "detection_prepass": prepass,
     }
 
 
