@@ -4,7 +4,10 @@ the log alone, the detection cache's effect, and the report's cost — all measu
 Baselines measured in the same run:
 - "read only": one pass over `PlanarLog.stream()` (oracle included, frames not decoded) — the
   floor any replay pays;
-- "cold" vs "warm": the same replay with an empty and with a filled tag-detection cache.
+- "cold" vs "warm": the same replay with an empty and with a filled tag-detection cache;
+- "serial" vs "parallel": `pipeline.workers=1` against `pipeline.workers=2` (the cold tag
+  detections in a worker process while the main process runs the other stages), each with its
+  own empty cache; the two archives' time series are checked to be identical.
 
     .venv/bin/python benchmarks/bench_pipeline.py [LOG] [--stages a,b] [--vision-every N]
 
@@ -16,9 +19,12 @@ per-stage split, and the ratios.
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
+
+import pandas as pd
 
 from ccr_replay.io import open_log
 from ccr_replay.pipeline import parse_override, resolve_config, run_pipeline
@@ -58,8 +64,18 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp_p = Path(tmp)
         t_read, n = _read_only(log)
-        t_cold, res = _replay(log, tmp_p / "cold", tmp_p / "cache", extra)
-        t_warm, res_w = _replay(log, tmp_p / "warm", tmp_p / "cache", extra)
+        t_cold, res = _replay(log, tmp_p / "cold", tmp_p / "cache",
+                              [*extra, "pipeline.workers=1"])
+        t_warm, res_w = _replay(log, tmp_p / "warm", tmp_p / "cache",
+                              [*extra, "pipeline.workers=1"])
+        t_par, res_p = _replay(log, tmp_p / "par", tmp_p / "cache_par",
+                              [*extra, "pipeline.workers=2"])
+        t_par_w, _ = _replay(log, tmp_p / "par_warm", tmp_p / "cache_par",
+                              [*extra, "pipeline.workers=2"])
+        a = pd.read_parquet(tmp_p / "cold" / "timeseries.parquet")
+        b = pd.read_parquet(tmp_p / "par" / "timeseries.parquet")
+        cols = [c for c in a.columns if not c.endswith("_ms")]  # *_ms: stage timings
+        same = list(a.columns) == list(b.columns) and a[cols].equals(b[cols])
         t0 = time.perf_counter()
         build_report(load_archive(tmp_p / "warm"))
         t_report = time.perf_counter() - t0
@@ -70,8 +86,14 @@ def main() -> None:
           f"{t_cold / t_read:5.2f}× read-only")
     print(f"replay, warm cache       {t_warm:7.2f} s   {dur / t_warm:6.1f}× real time   "
           f"cold/warm {t_cold / t_warm:5.2f}")
+    print(f"parallel (2 workers), cold {t_par:5.2f} s   {dur / t_par:6.1f}× real time   "
+          f"serial/parallel {t_cold / t_par:5.2f}   (pre-pass: "
+          f"{res_p['timings']['detection_prepass']}; CPUs {os.cpu_count()})")
+    print(f"parallel (2 workers), warm {t_par_w:5.2f} s   {dur / t_par_w:6.1f}× real time   "
+          f"serial/parallel {t_warm / t_par_w:5.2f}")
+    print(f"serial and parallel time series identical: {same}")
     print(f"report (HTML + PDF)      {t_report:7.2f} s")
-    print("per stage (cold → warm):")
+    print("per stage, serial (cold → warm):")
     cold, warm = res["timings"]["stages"], res_w["timings"]["stages"]
     for k, v in cold.items():
         w = warm.get(k, {}).get("seconds", float("nan"))
