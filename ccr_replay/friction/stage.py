@@ -26,21 +26,9 @@ from ccr_replay.friction.ground_cone import GroundCone, GroundConeEstimator
 from ccr_replay.friction.hand_cone import HandConeEstimator
 from ccr_replay.friction.modes import SlipLatch, detect_walls
 from ccr_replay.friction.params import FrictionParams
+from ccr_replay.io.samples import WrenchSample  # the planar stream's sample, re-exported
 
 __all__ = ["FrictionEstimate", "FrictionEstimator", "WrenchSample"]
-
-
-@dataclass(frozen=True)
-class WrenchSample:
-    """One wrench sample by the hand on the object: t [s]; f_x, f_y [N] and tau [N·m] in P
-    (torque about the TCP); f_normal, f_tangent [N] hand components (F·n̂_h, F·t̂_h)."""
-
-    t: float
-    f_x: float
-    f_y: float
-    tau: float
-    f_normal: float
-    f_tangent: float
 
 
 @dataclass(frozen=True)
